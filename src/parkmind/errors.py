@@ -1,0 +1,49 @@
+"""Domain exceptions, all in one module (python-control style).
+
+Every exception subclasses :class:`ParkmindError` and a matching built-in, so callers can catch
+either. Messages say what is wrong, where (file, field, index) and, where it helps, what to do.
+The CLI turns any :class:`ParkmindError` into one readable line and exit code 2.
+"""
+
+from __future__ import annotations
+
+
+class ParkmindError(Exception):
+    """Base class of every error parkmind raises on purpose."""
+
+
+class SceneFormatError(ParkmindError, ValueError):
+    """A scene (or plan) file or object is malformed: bad syntax, missing field, bad number,
+    degenerate or self-intersecting polygon."""
+
+    def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
+        self.source = source
+        self.field = field
+        where = ", ".join(p for p in (source, f"field {field!r}" if field else None) if p)
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class UnknownPresetError(ParkmindError, KeyError):
+    """A vehicle preset or built-in scene name is not known."""
+
+    def __init__(self, kind: str, name: str, known: list[str]):
+        self.kind = kind
+        self.name = name
+        self.known = sorted(known)
+        super().__init__(f"unknown {kind} {name!r}; known: {', '.join(self.known)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+class CollisionError(ParkmindError, ValueError):
+    """A pose that must be collision-free (start, goal, plan anchor) is in collision or outside
+    the workspace."""
+
+
+class SolverError(ParkmindError, RuntimeError):
+    """A numerical back end could not be set up (not: did not converge, which is a status)."""
+
+
+class PlanFormatError(ParkmindError, ValueError):
+    """A maneuver plan is malformed or inconsistent with its scene."""

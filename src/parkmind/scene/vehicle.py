@@ -1,0 +1,185 @@
+"""Vehicle parameters (frozen, with units) and the presets ``sedan``, ``tpcap`` and ``diffdrive``.
+
+Reference point: the rear-axle midpoint for car-like vehicles (the paper's convention), the
+midpoint between the drive wheels for the differential-drive robot. The footprint is the
+rectangle from ``-rear_overhang`` to ``length - rear_overhang`` along the heading and
+``+-width/2`` across it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from typing import Literal
+
+from parkmind.errors import SceneFormatError, UnknownPresetError
+
+Kinematics = Literal["bicycle", "diffdrive"]
+
+
+@dataclass(frozen=True, slots=True)
+class VehicleParams:
+    """Geometry and actuation limits of a vehicle.
+
+    For ``kinematics == "bicycle"`` the steering limit follows from the minimum rear-axle
+    turning radius: ``tan(max_steer) = wheelbase / min_turning_radius``. For ``"diffdrive"``
+    the robot turns in place (``min_turning_radius = 0``), ``wheelbase`` is the track width
+    between the drive wheels and ``max_yaw_rate`` bounds the rotation speed.
+    """
+
+    length: float  # [m] bumper to bumper
+    width: float  # [m]
+    wheelbase: float  # [m] (track width for diffdrive)
+    rear_overhang: float  # [m] rear bumper to reference point
+    min_turning_radius: float  # [m] of the reference point; 0 for in-place turning
+    max_speed: float = 2.0  # [m/s] |v|
+    max_accel: float = 1.0  # [m/s^2] |a|
+    max_steer_rate: float = 0.7  # [rad/s] |omega_delta|
+    max_yaw_rate: float = 1.0  # [rad/s] |omega| (diffdrive only)
+    kinematics: Kinematics = "bicycle"
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("kinematics", "name"):
+                continue
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+                raise SceneFormatError(f"must be a finite number, got {value!r}", field=f"vehicle.{f.name}")
+            object.__setattr__(self, f.name, float(value))
+        if self.kinematics not in ("bicycle", "diffdrive"):
+            raise SceneFormatError(
+                f"must be 'bicycle' or 'diffdrive', got {self.kinematics!r}", field="vehicle.kinematics"
+            )
+        positive = ["length", "width", "wheelbase", "max_speed", "max_accel"]
+        positive += ["max_steer_rate", "min_turning_radius"] if self.kinematics == "bicycle" else ["max_yaw_rate"]
+        for name in positive:
+            if getattr(self, name) <= 0.0:
+                raise SceneFormatError(f"must be > 0, got {getattr(self, name)}", field=f"vehicle.{name}")
+        if not 0.0 <= self.rear_overhang < self.length:
+            raise SceneFormatError(
+                f"must lie in [0, length={self.length}), got {self.rear_overhang}", field="vehicle.rear_overhang"
+            )
+        if self.min_turning_radius < 0.0:
+            raise SceneFormatError("must be >= 0", field="vehicle.min_turning_radius")
+
+    # -- derived quantities -------------------------------------------------------------------
+    @property
+    def front_overhang(self) -> float:
+        """Front bumper ahead of the front axle. [m] (negative if the axle is outside the body)"""
+        return self.length - self.rear_overhang - self.wheelbase
+
+    @property
+    def max_steer(self) -> float:
+        """Maximum steering angle of the bicycle model. [rad]"""
+        if self.kinematics == "diffdrive":
+            return 0.0
+        return math.atan(self.wheelbase / self.min_turning_radius)
+
+    @property
+    def max_curvature(self) -> float:
+        """Maximum path curvature of the reference point. [1/m] (inf for in-place turning)"""
+        return math.inf if self.min_turning_radius == 0.0 else 1.0 / self.min_turning_radius
+
+    @property
+    def half_width(self) -> float:
+        return 0.5 * self.width
+
+    @property
+    def center_offset(self) -> float:
+        """Distance from the reference point forward to the footprint centre. [m]"""
+        return 0.5 * self.length - self.rear_overhang
+
+    @property
+    def circumradius(self) -> float:
+        """Largest distance from the reference point to a footprint corner. [m]"""
+        return math.hypot(max(self.rear_overhang, self.length - self.rear_overhang), self.half_width)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_mapping(cls, data: dict, *, source: str | None = None) -> "VehicleParams":
+        """Build from a JSON object; ``max_steer`` may replace ``min_turning_radius``."""
+        if not isinstance(data, dict):
+            raise SceneFormatError("vehicle must be a preset name or an object", source=source, field="vehicle")
+        data = dict(data)
+        known = {f.name for f in fields(cls)}
+        if "max_steer" in data:
+            steer = data.pop("max_steer")
+            if "min_turning_radius" not in data:
+                try:
+                    data["min_turning_radius"] = float(data["wheelbase"]) / math.tan(float(steer))
+                except (KeyError, TypeError, ValueError, ZeroDivisionError):
+                    raise SceneFormatError(
+                        "max_steer needs a numeric wheelbase and a steering angle in (0, pi/2)",
+                        source=source,
+                        field="vehicle.max_steer",
+                    ) from None
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise SceneFormatError(
+                f"unknown field(s) {unknown}; allowed: {sorted(known | {'max_steer'})}", source=source, field="vehicle"
+            )
+        required = ["length", "width", "wheelbase", "rear_overhang"]
+        if data.get("kinematics", "bicycle") == "bicycle":
+            required.append("min_turning_radius")
+        else:
+            data.setdefault("min_turning_radius", 0.0)
+        missing = [name for name in required if name not in data]
+        if missing:
+            raise SceneFormatError(f"missing field(s) {missing}", source=source, field="vehicle")
+        try:
+            return cls(**data)
+        except SceneFormatError as exc:
+            raise SceneFormatError(str(exc), source=source) from None
+
+
+# -- presets -----------------------------------------------------------------------------------
+SEDAN = VehicleParams(
+    name="sedan",
+    length=4.50,  # [m] paper, Sec. IV
+    width=1.85,  # [m] paper
+    wheelbase=2.70,  # [m] paper
+    rear_overhang=0.90,  # [m] not in the paper; typical of a 4.5 m sedan (front overhang 0.90 m)
+    min_turning_radius=5.00,  # [m] paper (rear axle); gives max_steer = atan(2.7/5) = 0.495 rad
+    max_speed=2.0,  # [m/s] parking-manoeuvre speed
+    max_accel=1.0,  # [m/s^2]
+    max_steer_rate=0.70,  # [rad/s] the paper's controller limit
+)
+
+TPCAP = VehicleParams(
+    name="tpcap",
+    length=0.96 + 2.8 + 0.929,  # [m] front overhang + wheelbase + rear overhang = 4.689
+    width=1.942,  # [m]
+    wheelbase=2.8,  # [m]
+    rear_overhang=0.929,  # [m]
+    min_turning_radius=2.8 / math.tan(0.7),  # [m] from |delta| <= 0.7 rad: 3.3326 m
+    max_speed=2.5,  # [m/s]
+    max_accel=1.0,  # [m/s^2]
+    max_steer_rate=0.5,  # [rad/s]
+)
+
+DIFFDRIVE = VehicleParams(
+    name="diffdrive",
+    kinematics="diffdrive",
+    length=0.80,  # [m] indoor service-robot base
+    width=0.60,  # [m]
+    wheelbase=0.50,  # [m] track width between the drive wheels
+    rear_overhang=0.40,  # [m] reference point at the centre: it rotates in place
+    min_turning_radius=0.0,  # [m] turns in place
+    max_speed=0.8,  # [m/s]
+    max_accel=0.8,  # [m/s^2]
+    max_steer_rate=0.7,  # [rad/s] unused by diffdrive kinematics
+    max_yaw_rate=1.5,  # [rad/s]
+)
+
+PRESETS: dict[str, VehicleParams] = {v.name: v for v in (SEDAN, TPCAP, DIFFDRIVE)}
+
+
+def vehicle_preset(name: str) -> VehicleParams:
+    """Return a preset by name (``sedan``, ``tpcap``, ``diffdrive``)."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise UnknownPresetError("vehicle preset", name, list(PRESETS)) from None
