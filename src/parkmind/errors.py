@@ -19,6 +19,7 @@ class SceneFormatError(ParkmindError, ValueError):
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
         self.source = source
         self.field = field
+        self.detail = message
         where = ", ".join(p for p in (source, f"field {field!r}" if field else None) if p)
         super().__init__(f"{where}: {message}" if where else message)
 

@@ -1,1 +1,34 @@
-"""Maneuver plans (eq. 2) and their grounded form (Algorithm 1)."""
+"""Maneuver plans (eq. 2): plain types, the plan-file / LLM-reply schema, and the grounded form
+(Algorithm 1, computed by :mod:`parkmind.ocp.grounding`)."""
+
+from parkmind.plan.schema import (
+    GOAL_HEADING_TOL,
+    GOAL_POSITION_TOL,
+    MAX_SEGMENTS,
+    PlanModel,
+    PlanSegmentModel,
+    anchor_problems,
+    load_plan,
+    parse_plan,
+    plan_json_schema,
+    plan_to_dict,
+)
+from parkmind.plan.types import MODES, GroundedSegment, ManeuverPlan, Mode, PlanSegment
+
+__all__ = [
+    "GOAL_HEADING_TOL",
+    "GOAL_POSITION_TOL",
+    "MAX_SEGMENTS",
+    "MODES",
+    "GroundedSegment",
+    "ManeuverPlan",
+    "Mode",
+    "PlanModel",
+    "PlanSegment",
+    "PlanSegmentModel",
+    "anchor_problems",
+    "load_plan",
+    "parse_plan",
+    "plan_json_schema",
+    "plan_to_dict",
+]

@@ -49,14 +49,17 @@ def parse_polygon(coords: Any, *, field: str, source: str | None = None, origin=
         pts.pop()  # closed ring given explicitly
     if len(pts) < 3:
         raise SceneFormatError(f"needs at least 3 vertices, got {len(pts)}", source=source, field=field)
-    poly = Polygon(pts)
-    if poly.area <= 1e-12:
+    arr = np.asarray(pts)
+    if np.linalg.matrix_rank(arr[1:] - arr[0], tol=1e-9) < 2:
         raise SceneFormatError("has zero area (collinear vertices)", source=source, field=field)
+    poly = Polygon(pts)
     if not poly.is_valid:
         reason = shapely.is_valid_reason(poly)
         raise SceneFormatError(
             f"is not a simple polygon ({reason}); check the vertex order", source=source, field=field
         )
+    if poly.area <= 1e-12:
+        raise SceneFormatError("has zero area (collinear vertices)", source=source, field=field)
     return poly
 
 

@@ -132,7 +132,7 @@ class VehicleParams:
         try:
             return cls(**data)
         except SceneFormatError as exc:
-            raise SceneFormatError(str(exc), source=source) from None
+            raise SceneFormatError(exc.detail, source=source, field=exc.field) from None
 
 
 # -- presets -----------------------------------------------------------------------------------

@@ -1,0 +1,83 @@
+"""The ``parkmind`` command: a typer app whose sub-apps only parse arguments and call the library.
+
+Error policy, in one place (:class:`ParkmindGroup`): any :class:`~parkmind.errors.ParkmindError`
+or :class:`OSError` raised by a command becomes one line ``error: <message>`` on stderr and exit
+code 2 (the code click uses for usage errors), never a traceback. Other exceptions are bugs and
+keep their traceback. Sub-apps are registered with ``app.add_typer(sub_app, name=...)``; commands
+of every sub-app run inside the root group, so they all get this policy without a decorator.
+"""
+
+from __future__ import annotations
+
+import errno
+from typing import Any
+
+import typer
+from typer.core import TyperGroup
+
+from parkmind import __version__
+from parkmind.cli.scenes import scenes_app
+from parkmind.errors import ParkmindError
+
+EXIT_USER_ERROR = 2  # exit code for bad input, unreadable/unwritable files and usage errors
+
+
+def error_line(exc: BaseException) -> str:
+    """The one-line message shown for ``exc`` (newlines folded into '; '; an OSError as
+    ``<file>: <reason>``)."""
+    if isinstance(exc, OSError) and exc.strerror:
+        target = exc.filename if exc.filename is not None else ""
+        text = f"{target}: {exc.strerror}" if target else exc.strerror
+        if exc.filename2 is not None:
+            text += f" (-> {exc.filename2})"
+    else:
+        text = str(exc).strip() or type(exc).__name__
+    return "error: " + "; ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
+class ParkmindGroup(TyperGroup):
+    """Root command group: turns domain and I/O errors into ``error: ...`` and exit code 2."""
+
+    def invoke(self, ctx: Any) -> Any:
+        try:
+            return super().invoke(ctx)
+        except ParkmindError as exc:
+            self._fail(ctx, exc)
+        except OSError as exc:
+            if exc.errno == errno.EPIPE:  # output piped into `head`: let click handle it quietly
+                raise
+            self._fail(ctx, exc)
+
+    @staticmethod
+    def _fail(ctx: Any, exc: BaseException) -> None:
+        typer.echo(error_line(exc), err=True)
+        ctx.exit(EXIT_USER_ERROR)
+
+
+app = typer.Typer(
+    cls=ParkmindGroup,
+    name="parkmind",
+    help="Narrow-space parking: scenes, plans, OCP solves and benchmarks.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_show_locals=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"parkmind {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Narrow-space parking: scenes, plans, OCP solves and benchmarks."""
+
+
+app.add_typer(scenes_app, name="scenes")

@@ -1,0 +1,212 @@
+"""``parkmind scenes``: list, show and export scenes.
+
+SCENE arguments are anything :func:`parkmind.io.load_scene` accepts: a built-in name, a scene
+``.json`` file or a TPCAP ``.csv`` case. Poses are printed in WORLD coordinates (the files'
+frame); clearances and the clearance radius rho (eq. 3) are frame independent.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+
+from parkmind.geometry import clearance_radius, signed_clearance
+from parkmind.io import load_scene, scene_to_dict, write_scene_json
+from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
+from parkmind.scene.pose import Pose
+from parkmind.scene.scene import Scene
+
+RHO_CAP = 1.0  # [m] default cap rho_cap of the clearance radius (eq. 3)
+PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+scenes_app = typer.Typer(
+    help="List, inspect and export parking scenes.",
+    no_args_is_help=True,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+# -- library-level helpers (pure: no printing) ----------------------------------------------------
+def format_params(params) -> str:
+    """``k=v`` pairs of a scene's tightness parameters, numbers with 4 significant digits."""
+    return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items())
+
+
+def _finite_or_none(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def fmt(value: float, digits: int) -> str:
+    """Fixed-point text without a negative zero ("-0.000")."""
+    text = f"{value:.{digits}f}"
+    return f"{0.0:.{digits}f}" if float(text) == 0.0 else text
+
+
+def pose_summary(scene: Scene, pose: Pose, *, rho_cap: float = RHO_CAP) -> dict:
+    """World pose, signed clearance (value, what is nearest, witness point) and rho of a
+    local-frame pose. ``clearance_index`` is the obstacle index, or the workspace edge index
+    for kind 'boundary'; a non-finite clearance (vehicle fits nowhere) is written as null."""
+    world = scene.to_world(pose)
+    clr = signed_clearance(scene, pose)
+    witness = np.asarray(clr.point_on_environment, dtype=float)
+    return {
+        "world": [world.x, world.y, world.theta],
+        "theta_deg": math.degrees(world.theta),
+        "clearance_m": _finite_or_none(clr.value),
+        "clearance_kind": clr.kind,
+        "clearance_index": None if clr.index is None else int(clr.index),
+        "clearance_point_world": scene.world_xy(witness).tolist() if np.all(np.isfinite(witness)) else None,
+        "rho_m": float(clearance_radius(scene, pose, rho_cap=rho_cap)),
+    }
+
+
+def scene_summary(scene: Scene, *, rho_cap: float = RHO_CAP) -> dict:
+    """The numbers ``scenes show`` prints, as a JSON-ready dict (lengths in metres)."""
+    x0, y0, x1, y1 = scene.workspace.bounds
+    veh = scene.vehicle
+    return {
+        "name": scene.name,
+        "family": scene.family,
+        "description": scene.description,
+        "source": scene.source,
+        "params": dict(scene.params),
+        "vehicle": {
+            "name": veh.name,
+            "kinematics": veh.kinematics,
+            "length_m": veh.length,
+            "width_m": veh.width,
+            "wheelbase_m": veh.wheelbase,
+            "min_turning_radius_m": veh.min_turning_radius,
+        },
+        "workspace": {
+            "width_m": x1 - x0,
+            "height_m": y1 - y0,
+            "area_m2": scene.workspace.area,
+            "free_area_m2": scene.free_space.area,
+            "vertices": len(scene.workspace.exterior.coords) - 1,
+        },
+        "obstacle_count": len(scene.obstacles),
+        "origin": list(scene.origin),
+        "rho_cap_m": rho_cap,
+        "start": pose_summary(scene, scene.start, rho_cap=rho_cap),
+        "goal": pose_summary(scene, scene.goal, rho_cap=rho_cap),
+    }
+
+
+def summary_lines(summary: dict) -> list[str]:
+    """Human-readable ``key  value`` lines of :func:`scene_summary`."""
+    veh, ws = summary["vehicle"], summary["workspace"]
+    turning = (
+        f"R_min {veh['min_turning_radius_m']:.2f} m" if veh["kinematics"] == "bicycle" else "turns in place"
+    )
+    rows = [
+        ("name", summary["name"]),
+        ("family", summary["family"]),
+    ]
+    if summary["description"]:
+        rows.append(("description", summary["description"]))
+    if summary["params"]:
+        rows.append(("params", format_params(summary["params"])))
+    rows += [
+        (
+            "vehicle",
+            f"{veh['name']} ({veh['kinematics']}): {veh['length_m']:.2f} x {veh['width_m']:.2f} m, "
+            f"wheelbase {veh['wheelbase_m']:.2f} m, {turning}",
+        ),
+        (
+            "workspace",
+            f"{ws['width_m']:.2f} x {ws['height_m']:.2f} m, {ws['vertices']} vertices, "
+            f"area {ws['area_m2']:.1f} m^2 (free {ws['free_area_m2']:.1f} m^2)",
+        ),
+        ("obstacles", str(summary["obstacle_count"])),
+    ]
+    if summary["origin"] != [0.0, 0.0]:
+        rows.append(("local origin", f"({summary['origin'][0]:.10g}, {summary['origin'][1]:.10g}) m (world)"))
+    for label in ("start", "goal"):
+        p = summary[label]
+        x, y, th = p["world"]
+        what = "obstacle" if p["clearance_kind"] == "obstacle" else "workspace edge"
+        nearest = what + ("" if p["clearance_index"] is None else f" {p['clearance_index']}")
+        value = "-inf" if p["clearance_m"] is None else f"{p['clearance_m']:+.3f}"
+        rows += [
+            (label, f"x {fmt(x, 3)} m, y {fmt(y, 3)} m, theta {fmt(th, 4)} rad ({fmt(p['theta_deg'], 1)} deg)  [world]"),
+            ("  clearance", f"{value} m (nearest: {nearest})"),
+            ("  rho", f"{p['rho_m']:.3f} m (cap {summary['rho_cap_m']:g} m)"),
+        ]
+    width = max(len(k) for k, _ in rows)
+    return [f"{k.ljust(width)}  {v}" for k, v in rows]
+
+
+def _picture_path(value: Optional[Path]) -> Optional[Path]:
+    if value is not None and value.suffix.lower() not in PICTURE_SUFFIXES:
+        raise typer.BadParameter(f"{value}: picture format follows the suffix; use one of {', '.join(PICTURE_SUFFIXES)}")
+    return value
+
+
+# -- commands ------------------------------------------------------------------------------------
+@scenes_app.command("list")
+def list_scenes(
+    family: Optional[str] = typer.Option(None, "--family", "-f", help="Only scenes of this family."),
+) -> None:
+    """Table of the built-in scenes: name, family, vehicle, tightness parameters, description."""
+    from rich.console import Console
+    from rich.table import Table
+
+    scenes = [s for s in builtin_suite() if family is None or s.family == family]
+    if family is not None and not scenes:
+        families = sorted({s.family for s in builtin_suite()})
+        raise typer.BadParameter(f"no built-in scene has family {family!r}; families: {', '.join(families)}")
+    table = Table(title=f"{len(scenes)} built-in scenes", title_justify="left")
+    table.add_column("name", no_wrap=True, style="bold")
+    table.add_column("family", no_wrap=True)
+    table.add_column("vehicle", no_wrap=True)
+    table.add_column("params")
+    table.add_column("description")
+    for s in scenes:
+        table.add_row(s.name, s.family, s.vehicle.name, format_params(s.params), s.description)
+    Console(markup=False, highlight=False).print(table)
+
+
+@scenes_app.command("show")
+def show_scene(
+    scene_spec: str = typer.Argument(..., metavar="SCENE", help="Built-in name, scene .json or TPCAP .csv."),
+    png: Optional[Path] = typer.Option(
+        None, "--png", callback=_picture_path, help="Write the picture here (.png, .svg or .pdf)."
+    ),
+    json_out: Optional[Path] = typer.Option(
+        None, "--json", help="Write the summary plus the scene (world frame) as JSON here."
+    ),
+    size: int = typer.Option(768, "--size", min=128, help="Picture size: longer side in pixels."),
+    rho_cap: float = typer.Option(RHO_CAP, "--rho-cap", min=0.0, help="Cap of the clearance radius rho [m]."),
+) -> None:
+    """Summary of one scene (poses in world coordinates, clearance and rho at start and goal)."""
+    scene = load_scene(scene_spec)
+    summary = scene_summary(scene, rho_cap=rho_cap)
+    for line in summary_lines(summary):
+        typer.echo(line)
+    if json_out is not None:
+        doc = dict(summary, scene=scene_to_dict(scene))
+        json_out.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        typer.echo(f"wrote {json_out}")
+    if png is not None:
+        from parkmind.viz import render_scene  # lazy: only this command draws
+
+        render_scene(scene, png, size_px=size)
+        typer.echo(f"wrote {png}")
+
+
+@scenes_app.command("export")
+def export_scenes(
+    directory: Path = typer.Argument(..., metavar="DIR", help="Output directory (created if missing)."),
+) -> None:
+    """Write every built-in scene as DIR/<name>.json (world frame) and print the count."""
+    directory.mkdir(parents=True, exist_ok=True)
+    names = builtin_names()
+    for name in names:
+        write_scene_json(builtin_scene(name), directory / f"{name}.json")
+    typer.echo(f"wrote {len(names)} scenes to {directory}")

@@ -1,0 +1,29 @@
+"""File front door: :func:`load_scene` reads a built-in name, a scene ``.json`` or a TPCAP
+``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world frame)."""
+
+from parkmind.io.reader import SUFFIXES, load_scene, read_text
+from parkmind.io.scene_json import (
+    read_scene_json,
+    scene_from_dict,
+    scene_from_json,
+    scene_to_dict,
+    scene_to_json,
+    write_scene_json,
+)
+from parkmind.io.tpcap import WORKSPACE_MARGIN, parse_tpcap, read_tpcap_csv, tpcap_workspace
+
+__all__ = [
+    "SUFFIXES",
+    "WORKSPACE_MARGIN",
+    "load_scene",
+    "parse_tpcap",
+    "read_scene_json",
+    "read_text",
+    "read_tpcap_csv",
+    "scene_from_dict",
+    "scene_from_json",
+    "scene_to_dict",
+    "scene_to_json",
+    "tpcap_workspace",
+    "write_scene_json",
+]

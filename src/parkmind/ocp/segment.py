@@ -1,0 +1,364 @@
+"""``solve_segment``: one segment OCP of the paper (eq. 8) from a grounded segment (Algorithm 1).
+
+Pipeline per call: Dubins guess candidates (:mod:`parkmind.ocp.guess`) -> bounded retry schedule
+-> per try: knot guess, nearby convex pieces, hyperplane warm start, cached NLP
+(:mod:`parkmind.ocp.transcription`), solve, independent checks (:mod:`parkmind.ocp.evaluate`).
+The first try that passes every check is returned; otherwise the least-violating try, with
+diagnostics. Design choices and constants are explained in ``docs/ocp.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from parkmind.errors import SolverError
+from parkmind.geometry.footprint import body_corners, footprint, footprint_corners, footprints
+from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_pieces
+from parkmind.ocp.evaluate import blocked_terminal_region, classify, evaluate_iterate, make_diagnostics, sweep_poses
+from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates
+from parkmind.ocp.model import NX
+from parkmind.ocp.result import SegmentResult, TryRecord
+from parkmind.ocp.solvers import Ipopt
+from parkmind.ocp.transcription import WEIGHT_NAMES, MultipleShooting, build_nlp
+from parkmind.trajectory import Trajectory
+
+D_SAFE = 0.05  # [m] required footprint clearance d_safe (paper eq. 8)
+PIECE_BUCKETS = (2, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128)  # padded piece counts (NLP structures)
+VERTEX_BUCKETS = (3, 4, 6, 8, 12, 16, 24, 32, 64)  # padded vertices per piece
+DUMMY_OFFSET = 50.0  # [m] dummy pieces sit this far below the workspace
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Weights of the stage cost l (eq. 8) and the extra terms; integrals use ``dt``."""
+
+    w_a: float = 0.5  # acceleration^2 [1/(m^2 s^-3)]
+    w_steer_rate: float = 1.0  # steering rate^2
+    w_delta: float = 0.2  # steering angle^2
+    w_v: float = 0.5  # velocity^2; with w_time sets the nominal speed sqrt(w_time / w_v) = 1 m/s
+    w_time: float = 0.5  # horizon T [1/s]
+    w_slack: float = 1.0e3  # obstacle slack, linear (exact penalty) [1/m]
+    w_slack2: float = 1.0e4  # obstacle slack, quadratic [1/m^2]
+    w_stop: float = 10.0  # terminal speed^2 (stop penalty of Phi_i; v_T = 0 is also a bound)
+    w_plane: float = 1.0e-3  # proximal term keeping hyperplane variables near their warm start
+
+    def vector(self) -> np.ndarray:
+        return np.array([getattr(self, name) for name in WEIGHT_NAMES], dtype=float)
+
+
+@dataclass(frozen=True)
+class SegmentOptions:
+    """System-defined settings of the segment OCP (the paper leaves them open; see docs/ocp.md)."""
+
+    d_safe: float = D_SAFE  # [m] clearance required at every knot
+    piece_margin: float = 2.0  # [m] include pieces this close to the guess's swept footprints
+    step_length: float = 0.25  # [m] guess path length per interval when N is chosen
+    n_min: int = 15  # intervals, lower clamp
+    n_max: int = 80  # intervals, upper clamp (first tries)
+    radius_factors: tuple[float, ...] = (1.0, 1.3, 1.8)  # Dubins radii, x R_min
+    v_nominal: float = 1.0  # [m/s] cruise speed of the guess
+    accel_fraction: float = 0.5  # guess acceleration, x max_accel
+    time_bounds: tuple[float, float] = (0.3, 4.0)  # T in [lo, hi] x T_guess
+    min_dt: float = 0.02  # [s] lower bound on T / N
+    max_tries: int = 3  # solver calls per segment (retry rule, see docs)
+    time_budget: float = 3.0  # [s] no new try once the tries' solver time reaches this
+    retry_n_factor: float = 1.5  # "longer horizon" retry: N and T_hi scaled by this
+    margin_ramp: float = 0.02  # [m per knot] margin growth from a start closer than d_safe
+    weights: CostWeights = field(default_factory=CostWeights)
+    slack_tol: float = 1.0e-3  # [m] knot clearance may fall short of the margin by this
+    overlap_tol: float = 1.0e-6  # [m] sweep penetration tolerated between knots
+    terminal_pos_tol: float = 1.0e-3  # [m] beyond r_i (or from p_g for the final segment)
+    terminal_heading_tol: float = 1.0e-3  # [rad] beyond the heading tolerance
+    stop_tol: float = 1.0e-3  # [m/s] |v_T|
+    dynamics_tol: float = 1.0e-4  # largest dynamics defect
+    bounds_tol: float = 1.0e-4  # relative excess over actuator limits
+    check_substeps: int = 4  # sweep poses per interval in the checks
+
+    def __post_init__(self) -> None:
+        if self.d_safe < 0.0:
+            raise ValueError(f"d_safe must be >= 0, got {self.d_safe}")
+        if not 2 <= self.n_min <= self.n_max:
+            raise ValueError(f"need 2 <= n_min <= n_max, got {self.n_min}, {self.n_max}")
+        if self.max_tries < 1:
+            raise ValueError(f"max_tries must be >= 1, got {self.max_tries}")
+
+
+def _bucket(n: int, buckets) -> int:
+    for b in buckets:
+        if n <= b:
+            return b
+    raise SolverError(f"{n} exceeds the largest supported size {buckets[-1]}; simplify the scene geometry")
+
+
+def choose_n(length: float, options: SegmentOptions) -> int:
+    """Intervals for a guess of ``length`` [m]: about ``step_length`` each, clamped to [n_min, n_max]."""
+    return int(min(options.n_max, max(options.n_min, round(length / options.step_length))))
+
+
+def _check_inputs(scene, x_init, seg) -> np.ndarray:
+    x = np.asarray(x_init, dtype=float).ravel()
+    if x.shape != (NX,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x_init must be 5 finite numbers [x, y, theta, v, delta], got {x_init!r}")
+    if scene.vehicle.kinematics != "bicycle":
+        raise SolverError(
+            f"the segment OCP models a kinematic bicycle; vehicle {scene.vehicle.name!r} has "
+            f"kinematics {scene.vehicle.kinematics!r}. Use a car-like preset (sedan, tpcap)."
+        )
+    if seg.mode not in ("forward", "reverse"):
+        raise ValueError(f"segment mode must be 'forward' or 'reverse', got {seg.mode!r}")
+    return x
+
+
+def _next_try(att, candidates, ci: int, N: int, factor: float, extended: bool, extra: set, transcription, options):
+    """The retry rule (docs/ocp.md): ``(ci, N, factor, extended, reason)`` of the next try, or None.
+
+    1. the solution came close to pieces left out of the NLP -> same guess, with them;
+    2. a collision -> the next Dubins candidate (another turning radius);
+    3. otherwise (iteration limit, solver failure, terminal miss) -> once a longer horizon
+       (``retry_n_factor`` x N and x the T bound) on the same guess, then the next candidate."""
+    if att.missing - extra:
+        return ci, N, factor, extended, f"re-solve with {len(att.missing - extra)} more nearby piece(s)"
+
+    def fresh(k):
+        n = transcription.N if transcription.N is not None else choose_n(candidates[k].length, options)
+        return k, n, 1.0, False, f"next Dubins guess R={candidates[k].radius:.2f} m"
+
+    if att.status != "collision" and not extended:
+        n = N if transcription.N is not None else int(math.ceil(options.retry_n_factor * N))
+        return ci, n, options.retry_n_factor, True, "longer horizon (more intervals, larger T bound)"
+    if ci + 1 < len(candidates):
+        return fresh(ci + 1)
+    return None
+
+
+def _dummy_piece(scene) -> ConvexPiece:
+    minx, miny, maxx, _ = scene.workspace.bounds
+    c = np.array([0.5 * (minx + maxx), miny - DUMMY_OFFSET])
+    verts = c + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    return ConvexPiece(verts, "boundary", -1, (), Polygon(verts))
+
+
+@dataclass
+class _Attempt:
+    record: TryRecord
+    status: str
+    sol: dict
+    violations: list
+    info: dict
+    cost: float
+    selected: set
+    outcome: str
+    solver_status: str
+    iterations: int
+    solve_time: float
+    missing: set
+
+    @property
+    def score(self) -> tuple:
+        return (self.status != "solved", sum(v.amount for v in self.violations))
+
+
+def _attempt(scene, x_init, seg, cand: PathGuess, N: int, horizon_factor: float, extra: set, options, transcription, solver, reason):
+    veh = scene.vehicle
+    pieces_all = environment_pieces(scene)
+    knots = knot_guess(cand, N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
+    theta_anchor = float(cand.poses[-1, 2])  # anchor heading unwrapped next to the guess's end
+    # -- nearby pieces
+    stride = 5
+    corridor = shapely.union_all(footprints(veh, np.vstack([cand.poses[::stride], cand.poses[-1:]])))
+    selected = set(select_pieces(pieces_all, corridor, options.piece_margin)) | extra
+    sel = sorted(selected)
+    real = [pieces_all[i] for i in sel]
+    P = _bucket(len(real), PIECE_BUCKETS)
+    V = _bucket(max([len(p.vertices) for p in real] + [3]), VERTEX_BUCKETS)
+    t_build = time.perf_counter()
+    try:
+        nlp = build_nlp(N, P, V, transcription, solver)
+    except RuntimeError as exc:
+        raise SolverError(f"could not set up the NLP solver {solver.plugin!r}: {exc}") from None
+    build_time = time.perf_counter() - t_build
+    lay = nlp.layout
+    dummy = _dummy_piece(scene)
+    pieces = real + [dummy] * (P - len(real))
+    vertices = np.empty((P, V, 2))
+    for j, pc in enumerate(pieces):
+        vv = pc.vertices
+        vertices[j, : len(vv)] = vv
+        vertices[j, len(vv) :] = vv.mean(axis=0)  # strictly interior: never an active row
+    # -- margins: d_safe, ramped up from a start that is already closer than d_safe
+    polys = np.array([p.polygon for p in real], dtype=object)
+    c0 = float(np.min(shapely.distance(footprint(veh, x_init[:3]), polys))) if len(real) else np.inf
+    steps = np.arange(1, N + 1)
+    margins = np.minimum(options.d_safe, max(c0, 0.0) + steps * options.margin_ramp)
+    # -- warm start
+    corners = footprint_corners(veh, knots.X[1:, :3])
+    phi0, b0, s0 = hyperplane_warm_start(corners, pieces, options.d_safe)
+    w0 = lay.join_w(knots.X, knots.U, knots.T, phi0, b0, s0)
+    p = lay.join_p(
+        veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
+        options.weights.vector(), margins, vertices, phi0, b0,
+    )
+    # -- bounds
+    inf = np.inf
+    minx, miny, maxx, maxy = scene.workspace.bounds
+    d = seg.direction
+    Xlo = np.tile([minx, miny, -inf, 0.0 if d > 0 else -veh.max_speed, -veh.max_steer], (N + 1, 1))
+    Xhi = np.tile([maxx, maxy, inf, veh.max_speed if d > 0 else 0.0, veh.max_steer], (N + 1, 1))
+    Xlo[0] = Xhi[0] = x_init
+    Xlo[-1, 3] = Xhi[-1, 3] = 0.0
+    if seg.is_final:
+        Xlo[-1, :3] = Xhi[-1, :3] = [seg.anchor.x, seg.anchor.y, theta_anchor]
+    else:
+        Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
+    Ulo = np.tile([-veh.max_accel, -veh.max_steer_rate], (N, 1))
+    Uhi = -Ulo
+    T_lo = max(options.time_bounds[0] * knots.T, options.min_dt * N)
+    T_hi = max(options.time_bounds[1] * knots.T * horizon_factor, T_lo + 1.0)
+    zeros, infs = np.zeros((N, P)), np.full((N, P), inf)
+    lbx = lay.join_w(Xlo, Ulo, T_lo, -infs, -infs, zeros)
+    ubx = lay.join_w(Xhi, Uhi, T_hi, infs, infs, infs)
+    w0 = np.clip(w0, lbx, ubx)
+    w0[lay.n_x + lay.n_u] = min(max(knots.T, T_lo), T_hi)
+    n_sep = N * P * lay.rows_per_pair
+    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), [-inf]])
+    ubg = np.concatenate([np.zeros(lay.n_g_dyn), np.full(n_sep, inf), [inf if seg.is_final else seg.radius**2]])
+    # -- solve
+    t0 = time.perf_counter()
+    out = nlp.solver(x0=w0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    solve_time = time.perf_counter() - t0
+    stats = nlp.solver.stats()
+    solver_status = str(stats.get("return_status", "unknown"))
+    iterations = int(stats.get("iter_count", 0))
+    outcome = solver.outcome(stats)
+    sol = lay.split_w(np.asarray(out["x"]).ravel())
+    sol["S"] = sol["S"][:, : len(real)]
+    cost = float(out["f"])
+    violations, info = evaluate_iterate(scene, seg, sol, margins, theta_anchor, options, transcription.integrator, transcription.substeps)
+    status = classify(violations, outcome)
+    missing: set = set()
+    if status == "collision":
+        missing = _missing_pieces(scene, sol, selected, options, transcription)
+    record = TryRecord(
+        guess_radius=cand.radius, guess_length=cand.length, guess_collision=cand.collision, N=N, pieces=len(real), status=status,
+        solver_status=solver_status, iterations=iterations, solve_time=solve_time, build_time=build_time,
+        cost=cost, reason=reason,
+    )
+    return _Attempt(record, status, sol, violations, info, cost, selected, outcome, solver_status, iterations, solve_time, missing)
+
+
+def _missing_pieces(scene, sol, selected: set, options, transcription) -> set:
+    """Pieces left out of the NLP that the solved sweep comes within ``d_safe`` of."""
+    pieces_all = environment_pieces(scene)
+    rest = [i for i in range(len(pieces_all)) if i not in selected]
+    if not rest:
+        return set()
+    X, U, T = sol["X"], sol["U"], sol["T"]
+    sweep, _, _ = sweep_poses(X, U, T / len(U), scene.vehicle.wheelbase, transcription.integrator,
+                              transcription.substeps, options.check_substeps)
+    swept = shapely.union_all(footprints(scene.vehicle, np.vstack([X[:, :3], sweep])))
+    polys = np.array([pieces_all[i].polygon for i in rest], dtype=object)
+    near = shapely.distance(polys, swept) <= options.d_safe + options.slack_tol
+    return {rest[k] for k in np.flatnonzero(near)}
+
+
+def solve_segment(
+    scene,
+    x_init,
+    seg,
+    options: SegmentOptions = SegmentOptions(),
+    *,
+    transcription: MultipleShooting = MultipleShooting(),
+    solver=Ipopt(),
+) -> SegmentResult:
+    """Solve the OCP of grounded segment ``seg`` from state ``x_init = [x, y, theta, v, delta]``
+    (local frame; the previous segment's final state, including v and delta).
+
+    Non-convergence and infeasibility are statuses of the returned :class:`SegmentResult`, never
+    exceptions; :class:`parkmind.errors.SolverError` only when the back end cannot be set up.
+    """
+    x_init = _check_inputs(scene, x_init, seg)
+    candidates = path_candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
+    blocked = blocked_terminal_region(scene, seg)
+    if blocked:
+        return _blocked_result(scene, x_init, seg, candidates[0], blocked, options, transcription)
+    extra: set = set()
+    attempts: list[_Attempt] = []
+    c0 = candidates[0]
+    state = (0, transcription.N or choose_n(c0.length, options), 1.0, False, f"Dubins guess R={c0.radius:.2f} m")
+    spent = 0.0
+    while state is not None and len(attempts) < options.max_tries and spent < options.time_budget:
+        ci, N, factor, extended, reason = state
+        att = _attempt(scene, x_init, seg, candidates[ci], N, factor, extra, options, transcription, solver, reason)
+        attempts.append(att)
+        spent += att.solve_time
+        if att.status == "solved":
+            break
+        state = _next_try(att, candidates, ci, N, factor, extended, extra, transcription, options)
+        extra |= att.missing
+    best = next((a for a in attempts if a.status == "solved"), None) or min(attempts, key=lambda a: a.score)
+    traj = _trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index)
+    tries = [a.record for a in attempts]
+    diag = make_diagnostics(
+        seg, best.violations, best.info, scene.pose_violations(seg.anchor), tries, best.status, best.solver_status,
+        best.iterations, note="" if best.status == "solved" else _guess_note(x_init, seg, best.record),
+    )
+    return SegmentResult(
+        success=best.status == "solved",
+        status=best.status,
+        solver_status=best.solver_status,
+        iterations=sum(a.iterations for a in attempts),
+        solve_time=sum(a.solve_time for a in attempts),
+        cost=best.cost,
+        trajectory=traj,
+        diagnostics=diag,
+        segment=seg.index,
+    )
+
+
+def _guess_note(x_init, seg, record: TryRecord) -> str:
+    dist = float(np.hypot(seg.anchor.x - x_init[0], seg.anchor.y - x_init[1]))
+    note = (
+        f"initial guess: {seg.mode} Dubins path with R={record.guess_radius:.2f} m, {record.guess_length:.1f} m long "
+        f"for an anchor {dist:.1f} m away, footprint overlap {record.guess_collision:.2f} m^2"
+    )
+    if record.guess_length > 2.0 * dist + 3.0:
+        note += " (the anchor is hard to reach in one gear from this start: consider a staging anchor or a gear change)"
+    return note
+
+
+def _trajectory(X, U, T, index: int) -> Trajectory:
+    N = len(U)
+    return Trajectory(
+        t=np.linspace(0.0, T, N + 1), x=X[:, 0], y=X[:, 1], theta=X[:, 2], v=X[:, 3], delta=X[:, 4],
+        a=np.append(U[:, 0], U[-1, 0]), steer_rate=np.append(U[:, 1], U[-1, 1]), segment=np.full(N + 1, index),
+    )
+
+
+def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, transcription) -> SegmentResult:
+    """Result for a provably unreachable terminal region: no solve; the trajectory is the guess."""
+    N = transcription.N if transcription.N is not None else choose_n(cand.length, options)
+    veh = scene.vehicle
+    knots = knot_guess(cand, N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
+    worst = blocked[0]
+    info = {
+        "terminal_position_error": math.nan,
+        "terminal_heading_error": math.nan,
+        "terminal_reached": False,
+        "terminal_radius": 0.0 if seg.is_final else seg.radius,
+        "terminal_heading_tol": 0.0 if seg.is_final else seg.heading_tol,
+        "min_clearance": float(worst.clearance),
+        "min_clearance_step": N,
+        "min_clearance_against": f"obstacles[{worst.obstacle}]" if worst.kind == "obstacle" else f"workspace boundary edge {worst.edge}",
+        "max_slack": math.nan,
+    }
+    diag = make_diagnostics(seg, blocked, info, scene.pose_violations(seg.anchor), [], "collision", "not_solved", 0)
+    return SegmentResult(
+        success=False, status="collision", solver_status="not_solved", iterations=0, solve_time=0.0, cost=math.nan,
+        trajectory=_trajectory(knots.X, knots.U, knots.T, seg.index), diagnostics=diag, segment=seg.index,
+    )

@@ -1,0 +1,84 @@
+"""NLP solver objects (rockit style): pass one to :func:`parkmind.ocp.solve_segment` to swap the
+back end without touching the model.
+
+Each solver knows its CasADi ``nlpsol`` plugin name, the option dict, a hashable :meth:`key`
+(the cache of built NLPs is keyed on it) and how to read its statistics (:meth:`outcome`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+Outcome = str  # "converged" | "max_iter" | "failed"
+
+
+def _freeze(options: Mapping[str, Any]) -> str:
+    return json.dumps(dict(options), sort_keys=True, default=repr)
+
+
+@dataclass(frozen=True)
+class Ipopt:
+    """IPOPT (interior point, the default). ``extra`` holds further ``ipopt.*`` options by bare
+    name, e.g. ``{"mu_strategy": "adaptive"}``."""
+
+    max_iter: int = 400
+    tol: float = 1e-6
+    acceptable_tol: float = 1e-4
+    print_level: int = 0
+    linear_solver: str = "mumps"
+    max_cpu_time: float = 5.0  # [s] per solver call
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    plugin = "ipopt"
+
+    def options(self) -> dict:
+        opts = {
+            "ipopt.max_iter": int(self.max_iter),
+            "ipopt.tol": float(self.tol),
+            "ipopt.acceptable_tol": float(self.acceptable_tol),
+            "ipopt.print_level": int(self.print_level),
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.max_cpu_time": float(self.max_cpu_time),
+            "ipopt.sb": "yes",
+            "print_time": False,
+        }
+        opts.update({f"ipopt.{k}": v for k, v in self.extra.items()})
+        return opts
+
+    def key(self) -> str:
+        return "ipopt:" + _freeze(self.options())
+
+    def outcome(self, stats: Mapping[str, Any]) -> Outcome:
+        status = str(stats.get("return_status", ""))
+        if status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+            return "converged"
+        if status == "Maximum_Iterations_Exceeded" or status == "Maximum_CpuTime_Exceeded":
+            return "max_iter"
+        return "failed"
+
+
+@dataclass(frozen=True)
+class CasadiSolver:
+    """Any CasADi ``nlpsol`` plugin with its raw option dict, e.g.
+    ``CasadiSolver("sqpmethod", {"qpsol": "qrqp", "max_iter": 100})``."""
+
+    plugin: str
+    opts: Mapping[str, Any] = field(default_factory=dict)
+
+    def options(self) -> dict:
+        opts = {"print_time": False}
+        opts.update(self.opts)
+        return opts
+
+    def key(self) -> str:
+        return f"{self.plugin}:" + _freeze(self.options())
+
+    def outcome(self, stats: Mapping[str, Any]) -> Outcome:
+        if stats.get("success"):
+            return "converged"
+        status = str(stats.get("return_status", "")).lower()
+        if "max" in status and "iter" in status:
+            return "max_iter"
+        return "failed"

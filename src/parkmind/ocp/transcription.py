@@ -1,0 +1,223 @@
+"""Direct multiple-shooting transcription of the segment OCP (paper eq. 8) into a CasADi NLP.
+
+Decision vector ``w`` (in this order): knot states ``X (N+1, 5)``, controls ``U (N, 2)``, the
+free horizon ``T`` [s] (``dt = T / N``), and per knot ``t = 1..N`` and environment piece ``j``
+the hyperplane angle ``PHI``, offset ``B`` and obstacle slack ``S`` (each ``(N, P)``).
+
+Everything except the *structure* ``(N, P, V, integrator, substeps, solver)`` is a parameter or
+a bound: initial state, anchor, terminal tolerances, mode (via the velocity bounds), cost
+weights, vehicle geometry and the piece vertices. The NLP is built once per structure with SX
+symbols (``expand`` is implicit for SX) and cached, so a typical segment only pays for IPOPT.
+Each knot ``t`` has its own ``P`` piece slots (the pieces near that part of the guess), so the
+row count grows with the local clutter, not with the whole scene. Unused slots hold far-away
+dummy triangles, and pieces with fewer than ``V`` vertices repeat their centroid (a strictly
+interior point, so its rows are never active).
+
+Constraint rows ``g`` (in this order): dynamics defects ``(N, 5) == 0``; separation rows
+``(N, P, 4 + V) >= 0`` (:func:`parkmind.ocp.collision.separation_rows`); terminal disc
+``|p_T - p_i|^2 <= r_i^2``. The terminal heading window, ``v_T = 0``, the final-goal equality,
+the mode sign of ``v`` and the actuator limits are variable bounds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from parkmind.ocp.collision import footprint_corner_expr, separation_rows
+from parkmind.ocp.model import INTEGRATORS, NU, NX, step
+
+# parameter layout (names and sizes, before the N- and P-dependent blocks)
+WEIGHT_NAMES = ("w_a", "w_steer_rate", "w_delta", "w_v", "w_time", "w_slack", "w_slack2", "w_stop", "w_plane")
+N_MIN_ALLOWED = 2
+
+
+@dataclass(frozen=True)
+class MultipleShooting:
+    """Multiple shooting with ``N`` intervals (``None``: chosen per segment from the guess length,
+    see :class:`parkmind.ocp.segment.SegmentOptions`) and an explicit ``integrator`` (``"rk4"`` or
+    ``"euler"``) with ``substeps`` steps per interval."""
+
+    N: int | None = None
+    integrator: str = "rk4"
+    substeps: int = 1
+
+    def __post_init__(self) -> None:
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(f"unknown integrator {self.integrator!r}; known: {', '.join(INTEGRATORS)}")
+        if self.N is not None and int(self.N) < N_MIN_ALLOWED:
+            raise ValueError(f"N must be >= {N_MIN_ALLOWED}, got {self.N}")
+        if int(self.substeps) < 1:
+            raise ValueError(f"substeps must be >= 1, got {self.substeps}")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Sizes and offsets of the decision vector, parameters and constraints of one structure."""
+
+    N: int
+    P: int
+    V: int
+
+    # decision vector
+    @property
+    def n_x(self) -> int:
+        return (self.N + 1) * NX
+
+    @property
+    def n_u(self) -> int:
+        return self.N * NU
+
+    @property
+    def n_w(self) -> int:
+        return self.n_x + self.n_u + 1 + 3 * self.N * self.P
+
+    def split_w(self, w: np.ndarray) -> dict:
+        w = np.asarray(w, dtype=float).ravel()
+        o = 0
+        X = w[o : o + self.n_x].reshape(self.N + 1, NX)
+        o += self.n_x
+        U = w[o : o + self.n_u].reshape(self.N, NU)
+        o += self.n_u
+        T = float(w[o])
+        o += 1
+        npj = self.N * self.P
+        PHI = w[o : o + npj].reshape(self.N, self.P)
+        B = w[o + npj : o + 2 * npj].reshape(self.N, self.P)
+        S = w[o + 2 * npj : o + 3 * npj].reshape(self.N, self.P)
+        return {"X": X, "U": U, "T": T, "PHI": PHI, "B": B, "S": S}
+
+    def join_w(self, X, U, T, PHI, B, S) -> np.ndarray:
+        return np.concatenate([np.ravel(X), np.ravel(U), [float(T)], np.ravel(PHI), np.ravel(B), np.ravel(S)])
+
+    # parameters: wheelbase, body corners (4x2), anchor (3), w_pos, w_theta, weights,
+    # margins (N), piece vertices per knot (N, P, V, 2), plane references PHI0, B0 (N, P)
+    @property
+    def n_p(self) -> int:
+        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + self.N + self.N * self.P * self.V * 2 + 2 * self.N * self.P
+
+    def join_p(self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, vertices, phi0, b0) -> np.ndarray:
+        return np.concatenate(
+            [
+                [float(wheelbase)],
+                np.asarray(corners_body, dtype=float).ravel(),
+                np.asarray(anchor, dtype=float),
+                [float(w_pos), float(w_theta)],
+                np.asarray(weights, dtype=float),
+                np.asarray(margins, dtype=float),
+                np.asarray(vertices, dtype=float).ravel(),
+                np.ravel(phi0),
+                np.ravel(b0),
+            ]
+        )
+
+    # constraints
+    @property
+    def n_g_dyn(self) -> int:
+        return self.N * NX
+
+    @property
+    def rows_per_pair(self) -> int:
+        return 4 + self.V
+
+    @property
+    def n_g(self) -> int:
+        return self.n_g_dyn + self.N * self.P * self.rows_per_pair + 1
+
+
+@dataclass(frozen=True, eq=False)
+class SegmentNLP:
+    """A built, cached NLP: the CasADi solver plus its layout (internal to ``parkmind.ocp``)."""
+
+    layout: Layout
+    solver: object  # casadi.Function (nlpsol)
+    integrator: str
+    substeps: int
+
+
+def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
+    N, P, V = layout.N, layout.P, layout.V
+    w = ca.SX.sym("w", layout.n_w)
+    p = ca.SX.sym("p", layout.n_p)
+    # -- unpack decision variables
+    o = 0
+    X = ca.reshape(w[o : o + layout.n_x], NX, N + 1)  # column t = knot t
+    o += layout.n_x
+    U = ca.reshape(w[o : o + layout.n_u], NU, N)
+    o += layout.n_u
+    T = w[o]
+    o += 1
+    npj = N * P
+    PHI = ca.reshape(w[o : o + npj], P, N)  # column t-1 = knot t
+    B = ca.reshape(w[o + npj : o + 2 * npj], P, N)
+    S = ca.reshape(w[o + 2 * npj : o + 3 * npj], P, N)
+    # -- unpack parameters
+    o = 0
+    L = p[o]
+    o += 1
+    cb = ca.reshape(p[o : o + 8], 2, 4)  # column k = corner k
+    o += 8
+    anchor = p[o : o + 3]
+    o += 3
+    w_pos, w_theta = p[o], p[o + 1]
+    o += 2
+    wt = {name: p[o + i] for i, name in enumerate(WEIGHT_NAMES)}
+    o += len(WEIGHT_NAMES)
+    margins = p[o : o + N]
+    o += N
+    nv = N * P * V
+    verts = ca.reshape(p[o : o + nv * 2], 2, nv)  # column (t*P + j)*V + m = vertex m, slot j, knot t+1
+    o += nv * 2
+    PHI0 = ca.reshape(p[o : o + npj], P, N)
+    B0 = ca.reshape(p[o + npj : o + 2 * npj], P, N)
+
+    dt = T / N
+    corners_body = [(cb[0, k], cb[1, k]) for k in range(4)]
+    g_dyn, g_sep = [], []
+    stage = 0
+    for t in range(N):
+        xt, ut = X[:, t], U[:, t]
+        g_dyn.append(X[:, t + 1] - step(xt, ut, dt, L, integrator=integrator, substeps=substeps, lib=ca))
+        stage += dt * (
+            wt["w_a"] * ut[0] ** 2 + wt["w_steer_rate"] * ut[1] ** 2 + wt["w_delta"] * xt[4] ** 2 + wt["w_v"] * xt[3] ** 2
+        )
+        corners = footprint_corner_expr(X[:, t + 1], corners_body)
+        for j in range(P):
+            c0 = (t * P + j) * V
+            vj = [(verts[0, c0 + m], verts[1, c0 + m]) for m in range(V)]
+            g_sep.extend(separation_rows(corners, PHI[j, t], B[j, t], S[j, t], margins[t], vj))
+    slack_cost = wt["w_slack"] * ca.sum1(ca.vec(S)) + wt["w_slack2"] * ca.sumsqr(S)
+    plane_cost = wt["w_plane"] * (ca.sumsqr(PHI - PHI0) + ca.sumsqr(B - B0))
+    xT = X[:, N]
+    dtheta = xT[2] - anchor[2]
+    terminal = w_pos * ((xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2) + w_theta * dtheta**2
+    terminal += wt["w_stop"] * xT[3] ** 2
+    f = stage + wt["w_time"] * T + slack_cost + plane_cost + terminal
+    g_term = (xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2
+    g = ca.vertcat(*g_dyn, *g_sep, g_term)
+    assert g.shape[0] == layout.n_g
+    return {"x": w, "p": p, "f": f, "g": g}
+
+
+_CACHE: dict = {}
+
+
+def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver) -> SegmentNLP:
+    """The NLP for one structure, built on first use and cached (keyed also on the solver)."""
+    key = (N, P, V, transcription.integrator, transcription.substeps, solver.key())
+    nlp = _CACHE.get(key)
+    if nlp is None:
+        layout = Layout(N, P, V)
+        problem = _symbolic_problem(layout, transcription.integrator, transcription.substeps)
+        fn = ca.nlpsol(f"segment_N{N}_P{P}_V{V}", solver.plugin, problem, solver.options())
+        nlp = SegmentNLP(layout, fn, transcription.integrator, transcription.substeps)
+        _CACHE[key] = nlp
+    return nlp
+
+
+def clear_cache() -> None:
+    """Forget every built NLP (frees memory; the next solve rebuilds)."""
+    _CACHE.clear()
+

@@ -1,0 +1,122 @@
+"""The built-in benchmark suite: confined parking tasks with nonconvex free space.
+
+Eight families, one generator each (``make_<family>(**params) -> Scene``, every parameter with a
+documented default, so a scene can be tightened or relaxed by one number). :data:`INSTANCES`
+lists the suite: name -> (family, parameters). Scenes are validated (start and goal footprints
+inside W and clear of O), immutable and cached.
+
+>>> builtin_scene("bay-reverse-01").params["bay_width"]
+2.6
+
+See docs/builtin-suite.md for the families, their frames and the tightness ranges.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Callable, Mapping
+
+from parkmind.errors import UnknownPresetError
+from parkmind.scene.builtin.aisle_exit import make_aisle_exit
+from parkmind.scene.builtin.angled import make_angled
+from parkmind.scene.builtin.bay_reverse import make_bay_reverse
+from parkmind.scene.builtin.clutter import make_clutter
+from parkmind.scene.builtin.dead_end import make_dead_end
+from parkmind.scene.builtin.garage import make_garage
+from parkmind.scene.builtin.l_corridor import make_l_corridor
+from parkmind.scene.builtin.parallel import make_parallel
+from parkmind.scene.scene import Scene
+
+FAMILIES: dict[str, Callable[..., Scene]] = {
+    "bay-reverse": make_bay_reverse,
+    "parallel": make_parallel,
+    "angled": make_angled,
+    "garage": make_garage,
+    "dead-end": make_dead_end,
+    "aisle-exit": make_aisle_exit,
+    "l-corridor": make_l_corridor,
+    "clutter": make_clutter,
+}
+
+_DEG = math.pi / 180.0
+
+# name -> (family, generator parameters); parameters not given take the generator defaults.
+INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
+    # bay-reverse: aisle 5.0-6.5 m, bay 2.45-2.75 m (vehicle width + 0.60..0.90 m)
+    "bay-reverse-01": ("bay-reverse", {"aisle_width": 6.0, "bay_width": 2.60}),
+    "bay-reverse-02": ("bay-reverse", {"aisle_width": 6.5, "bay_width": 2.75}),
+    "bay-reverse-03": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.60}),
+    "bay-reverse-04": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.75}),
+    "bay-reverse-05": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.50, "neighbour_offset": 0.15}),
+    # parallel: slot 1.30-1.45 x 4.50 m, street 5.0-6.5 m
+    "parallel-01": ("parallel", {"slot_length": 6.50, "street_width": 6.5}),
+    "parallel-02": ("parallel", {"slot_length": 6.30, "street_width": 6.0}),
+    "parallel-03": ("parallel", {"slot_length": 6.10, "street_width": 6.0}),
+    "parallel-04": ("parallel", {"slot_length": 6.50, "street_width": 5.0}),
+    "parallel-05": ("parallel", {"slot_length": 5.90, "street_width": 5.5}),
+    # angled: 45-75 degrees, aisle 5.0-6.0 m, bay 2.5-2.75 m, two back-in
+    "angled-01": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.5, "bay_width": 2.60}),
+    "angled-02": ("angled", {"bay_angle": 60 * _DEG, "aisle_width": 5.5, "bay_width": 2.60}),
+    "angled-03": ("angled", {"bay_angle": 75 * _DEG, "aisle_width": 5.0, "bay_width": 2.75}),
+    "angled-04": ("angled", {"bay_angle": 60 * _DEG, "aisle_width": 6.0, "bay_width": 2.60, "back_in": 1.0}),
+    "angled-05": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.0, "bay_width": 2.50, "back_in": 1.0}),
+    # garage: street 5.0-6.5 m, door 2.5-2.75 m, driveway 0-3 m
+    "garage-01": ("garage", {"street_width": 6.5, "door_width": 2.75, "driveway_length": 3.0}),
+    "garage-02": ("garage", {"street_width": 6.0, "door_width": 2.60, "driveway_length": 2.0}),
+    "garage-03": ("garage", {"street_width": 5.5, "door_width": 2.60, "driveway_length": 1.0}),
+    "garage-04": ("garage", {"street_width": 5.0, "door_width": 2.75, "driveway_length": 0.5}),
+    "garage-05": ("garage", {"street_width": 6.0, "door_width": 2.60, "driveway_length": 3.0, "back_in": 1.0}),
+    # dead-end: corridor 4.2-5.5 m, with and without a recess
+    "dead-end-01": ("dead-end", {"corridor_width": 5.5}),
+    "dead-end-02": ("dead-end", {"corridor_width": 5.0, "pocket_depth": 3.0}),
+    "dead-end-03": ("dead-end", {"corridor_width": 4.5, "pocket_depth": 4.0, "pocket_width": 3.0}),
+    "dead-end-04": ("dead-end", {"corridor_width": 5.2, "end_length": 9.0}),
+    "dead-end-05": ("dead-end", {"corridor_width": 4.2, "pocket_depth": 5.0, "pocket_width": 3.0}),
+    # aisle-exit: hall 5.0-6.5 m, lane 2.5-2.75 m, gap 2.6-3.5 m
+    "aisle-exit-01": ("aisle-exit", {"aisle_width": 6.5, "lane_width": 2.75, "gap_width": 3.5}),
+    "aisle-exit-02": ("aisle-exit", {"aisle_width": 6.0, "lane_width": 2.70, "gap_width": 3.0}),
+    "aisle-exit-03": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.60, "gap_width": 3.0}),
+    "aisle-exit-04": ("aisle-exit", {"aisle_width": 5.0, "lane_width": 2.70, "gap_width": 2.8}),
+    "aisle-exit-05": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.50, "gap_width": 2.6, "foot_length": 3.0}),
+    # l-corridor: corridor 4.0-5.5 m, bay 2.5-2.75 m
+    "l-corridor-01": ("l-corridor", {"corridor_width": 5.5, "bay_width": 2.75}),
+    "l-corridor-02": ("l-corridor", {"corridor_width": 5.0, "bay_width": 2.60}),
+    "l-corridor-03": ("l-corridor", {"corridor_width": 4.5, "bay_width": 2.60, "pillar": 0.6}),
+    "l-corridor-04": ("l-corridor", {"corridor_width": 5.0, "bay_width": 2.70, "back_in": 1.0}),
+    "l-corridor-05": ("l-corridor", {"corridor_width": 4.0, "bay_width": 2.75}),
+    # clutter: clearance 0.15-0.40 m around a seeded reference maneuver
+    "clutter-01": ("clutter", {"seed": 1, "clearance": 0.40}),
+    "clutter-02": ("clutter", {"seed": 2, "clearance": 0.30}),
+    "clutter-03": ("clutter", {"seed": 3, "clearance": 0.30}),
+    "clutter-04": ("clutter", {"seed": 4, "clearance": 0.20}),
+    "clutter-05": ("clutter", {"seed": 5, "clearance": 0.15, "n_obstacles": 30}),
+}
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenes, sorted (``bay-reverse-01``, ..., ``parallel-05``)."""
+    return sorted(INSTANCES)
+
+
+def family_of(name: str) -> str:
+    """Family of a built-in scene name; raises :class:`UnknownPresetError` for unknown names."""
+    try:
+        return INSTANCES[name][0]
+    except KeyError:
+        raise UnknownPresetError("built-in scene", name, builtin_names()) from None
+
+
+@lru_cache(maxsize=None)
+def builtin_scene(name: str) -> Scene:
+    """The built-in scene ``name`` (cached; scenes are immutable)."""
+    family = family_of(name)
+    return FAMILIES[family](**dict(INSTANCES[name][1]), name=name)
+
+
+def builtin_suite() -> list[Scene]:
+    """All built-in scenes in :func:`builtin_names` order."""
+    return [builtin_scene(name) for name in builtin_names()]
+
+
+__all__ = ["FAMILIES", "INSTANCES", "builtin_names", "builtin_scene", "builtin_suite", "family_of"]
