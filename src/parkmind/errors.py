@@ -48,3 +48,7 @@ class SolverError(ParkmindError, RuntimeError):
 
 class PlanFormatError(ParkmindError, ValueError):
     """A maneuver plan is malformed or inconsistent with its scene."""
+
+
+class ConfigError(ParkmindError, TypeError):
+    """An options/parameters object got an unknown key or a value of the wrong type."""

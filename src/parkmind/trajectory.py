@@ -71,13 +71,26 @@ class Trajectory:
 
     @classmethod
     def concatenate(cls, parts: list["Trajectory"]) -> "Trajectory":
-        """Join segment trajectories whose end and start knots coincide (the shared knot is kept once)."""
+        """Join segment trajectories whose end and start knots coincide.
+
+        Each later part is shifted in time to start where the previous one ended (parts may each
+        start at t = 0); the shared knot is kept once and belongs to the later part: it takes the
+        later part's segment index and the controls applied from it (``a``, ``steer_rate``).
+        """
         if not parts:
             raise ValueError("nothing to concatenate")
         cols = {name: [getattr(parts[0], name)] for name in STATE_FIELDS}
         seg = [parts[0].segment]
+        t_end = float(parts[0].t[-1])
         for p in parts[1:]:
+            for name in ("a", "steer_rate"):
+                cols[name][-1] = np.concatenate([cols[name][-1][:-1], getattr(p, name)[:1]])
+            seg[-1] = np.concatenate([seg[-1][:-1], p.segment[:1]])
             for name in STATE_FIELDS:
-                cols[name].append(getattr(p, name)[1:])
+                values = getattr(p, name)[1:]
+                if name == "t":
+                    values = values - p.t[0] + t_end
+                cols[name].append(values)
             seg.append(p.segment[1:])
+            t_end = float(cols["t"][-1][-1]) if len(p) > 1 else t_end
         return cls(**{k: np.concatenate(v) for k, v in cols.items()}, segment=np.concatenate(seg))

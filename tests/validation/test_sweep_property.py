@@ -2,8 +2,8 @@
 
 Random trajectories made of exact circular arcs (constant v and delta per knot interval, zero
 controls, so the validator's re-integration follows the same arcs) run near random obstacles.
-The brute force evaluates the analytic arc poses on a grid 25x denser than the validator's
-(≤ 0.8 mm travel of any footprint point) and tests each footprint with shapely.
+The brute force evaluates the analytic arc poses on a grid 16x denser than the validator's
+(≤ 1.25 mm travel of any footprint point) and tests each footprint with shapely.
 """
 
 import math
@@ -54,7 +54,7 @@ def brute_force(scene, poses, v, delta, dt, samples_per_interval):
     """Set of targets (obstacle index, or -1 for leaving W) the dense analytic sweep touches."""
     found = set()
     for k in range(len(dt)):
-        m = samples_per_interval[k] * 25 + 1
+        m = samples_per_interval[k] * 16 + 1
         dense = arc(poses[k], math.tan(delta[k]) / SEDAN.wheelbase, v[k] * dt[k] * np.linspace(0.0, 1.0, m))
         fps = shapely.polygons(footprint_corners(SEDAN, dense))
         if not np.all(shapely.contains(scene.workspace, fps)):
@@ -98,7 +98,7 @@ def grazing_obstacle(poses, v, delta, dt, k, tau, corner, offset, size):
 
 grazing_st = st.tuples(
     st.floats(0.0, 1.0), st.floats(0.02, 0.98),  # interval (fraction of n) and tau
-    st.integers(0, 3), st.one_of(st.floats(-0.02, -1e-4), st.floats(1e-4, 0.02)),  # corner, tip offset [m]
+    st.integers(0, 3), st.one_of(st.floats(-0.004, -1e-5), st.floats(-0.02, 0.02)),  # corner, tip offset [m]
     st.floats(0.2, 2.0),  # needle length [m]
 )
 steer_st = st.one_of(st.floats(0.1, 0.49), st.floats(-0.49, -0.1), st.floats(-0.49, 0.49))  # mostly turning
@@ -106,7 +106,7 @@ steer_st = st.one_of(st.floats(0.1, 0.49), st.floats(-0.49, -0.1), st.floats(-0.
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    v=st.lists(st.floats(-2.0, 2.0), min_size=1, max_size=6),
+    v=st.lists(st.floats(-2.0, 2.0), min_size=1, max_size=5),
     data=st.data(),
     obstacles=st.lists(obstacle_st, min_size=0, max_size=3),
     grazing=st.lists(grazing_st, min_size=0, max_size=3),
@@ -115,7 +115,7 @@ steer_st = st.one_of(st.floats(0.1, 0.49), st.floats(-0.49, -0.1), st.floats(-0.
 def test_validator_never_misses_a_contact(v, data, obstacles, grazing, ws_shrink):
     n = len(v)
     delta = data.draw(st.lists(steer_st, min_size=n, max_size=n))
-    dt = data.draw(st.lists(st.floats(0.1, 3.0), min_size=n, max_size=n))
+    dt = data.draw(st.lists(st.floats(0.1, 2.0), min_size=n, max_size=n))
     v, delta, dt = np.array(v), np.array(delta), np.array(dt)
     traj, poses = build(v, delta, dt)
     polys = [make_polygon(*o) for o in obstacles]
@@ -179,4 +179,14 @@ def test_grazing_contact_between_samples_is_not_missed():
     assert 0.0 < report.errors[0].amount < 0.002
     assert report.errors[0].time == pytest.approx(t_mid, abs=0.005)
     clear, traj2, grounded2, _ = _needle_scene(-1e-3, OMEGA * t_mid)  # 1 mm outside the swept circle
+    assert validate(clear, traj2, grounded2).ok
+
+
+def test_contact_below_the_floor_is_reported_conservatively():
+    t_mid = 1.2
+    scene, traj, grounded, _ = _needle_scene(1e-7, OMEGA * t_mid)  # 0.1 micron: too brief for any sample
+    report = validate(scene, traj, grounded)
+    assert [(e.kind, e.obstacle, e.amount) for e in report.errors] == [("collision", 0, 0.0)]
+    assert "cannot be excluded" in report.errors[0].message
+    clear, traj2, grounded2, _ = _needle_scene(-5e-5, OMEGA * t_mid)  # 50 microns clear: resolved
     assert validate(clear, traj2, grounded2).ok

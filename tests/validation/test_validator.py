@@ -12,7 +12,7 @@ from parkmind.ocp.grounding import ground_plan
 from parkmind.plan.types import GroundedSegment, ManeuverPlan, PlanSegment
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
-from parkmind.scene.vehicle import VehicleParams, vehicle_preset
+from parkmind.scene.vehicle import vehicle_preset
 from parkmind.trajectory import Trajectory
 from parkmind.validation import ValidationOptions, validate
 
@@ -281,3 +281,18 @@ def test_grounded_segment_without_soft_constraints_uses_slack_only():
     far = (GroundedSegment(0, Pose(traj.x[30] + 0.01, traj.y[30], traj.theta[30]), "forward", "", None, 0.0, 0.0,
                            1000.0, 2000.0, False),) + grounded[1:]
     assert kinds(validate(scene, traj, far)) == [("terminal_region", 0)]
+
+
+def test_concatenated_segment_results_validate():
+    whole = rollout(PIECES)
+    b = int(np.flatnonzero(np.diff(whole.segment))[0]) + 1
+    d = whole.to_dict()
+    part0 = {k: v[: b + 1] for k, v in d.items()}
+    part1 = {k: v[b:] for k, v in d.items()}
+    part0["segment"] = [0] * (b + 1)  # as a segment OCP returns it: one label, last control repeated,
+    part1["t"] = [t - part1["t"][0] for t in part1["t"]]  # time from 0
+    part0["a"][-1], part0["steer_rate"][-1] = part0["a"][-2], part0["steer_rate"][-2]
+    joined = Trajectory.concatenate([Trajectory.from_dict(part0), Trajectory.from_dict(part1)])
+    scene, _, grounded = make_case()
+    report = validate(scene, joined, grounded)
+    assert report.ok, report.summary()

@@ -81,3 +81,8 @@ def main(
 
 
 app.add_typer(scenes_app, name="scenes")
+
+from parkmind.cli.solve import solve_command, validate_command  # noqa: E402
+
+app.command("solve")(solve_command)
+app.command("validate")(validate_command)

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 
 from parkmind.errors import SceneFormatError
 
-_BOOL_FIELDS = ("steering_feedforward", "speed_feedforward")
+_BOOL_FIELDS = ("steering_feedforward", "speed_feedforward", "stop_at_reference_stops")
 _INT_FIELDS = ("substeps",)
 _NONNEGATIVE = ("ki", "kd", "max_lateral_accel")  # 0 is allowed (term switched off / no limit)
 
@@ -38,11 +38,12 @@ class ControllerParams:
     steer_rate_usage: float = 0.8  # [-] share of max_steer_rate the profile may spend on the reference steering
     min_speed: float = 0.05  # [m/s] floor of the profile inside a segment (not at the final stop)
     # -- gear segments ----------------------------------------------------------------------
+    stop_at_reference_stops: bool = True  # also stop (and steer at standstill) where the reference stops in gear
     stop_distance: float = 0.01  # [m] along-track distance to a cusp/goal below which the controller brakes fully
     align_tolerance: float = 0.05  # [rad] at a segment start, wait at rest until |delta_cmd - delta| <= this
     # -- Stanley details ----------------------------------------------------------------------
     stanley_softening: float = 0.10  # [m/s] the cross-track term uses max(|v|, this) as speed
-    reverse_heading_gain: float = 3.0  # [-] heading-error gain when reversing (1 in forward)
+    reverse_heading_gain: float = 4.0  # [-] heading-error gain when reversing (1 in forward)
     steering_feedforward: bool = True  # add the reference steering angle at the projection
     speed_feedforward: bool = True  # add the profile's acceleration d(v^2)/ds / 2 to the PID output
     search_window: float = 1.5  # [m] arc length ahead of the progress index searched for the nearest point

@@ -8,7 +8,9 @@ displacement along the heading; otherwise 0 (standing). Standing intervals join 
 segments share the cusp knot. For a reference that passes through ``v = 0`` at each cusp this
 equals :func:`parkmind.validation.metrics.portions`; the displacement fallback also handles a
 reference whose speed jumps from +v to -v between two knots. Runs shorter than
-``MIN_SEGMENT_LENGTH`` are merged into their neighbours (no stop for a sub-millimetre wiggle).
+``MIN_SEGMENT_LENGTH`` are merged into their neighbours (no stop for a sub-millimetre wiggle). With
+``split_at_stops`` a gear segment is also cut where the reference stops without changing gear
+(the simulator's default, ``ControllerParams.stop_at_reference_stops``).
 
 Paths. Each segment keeps its knots with zero-length chords removed (the first of equal knots is
 kept), the rear-axle arc length ``s`` and, for forward segments, the front-axle path
@@ -49,31 +51,45 @@ def interval_directions(ref: Trajectory) -> np.ndarray:
     return d.astype(int)
 
 
-def _runs(d: np.ndarray) -> list[tuple[int, int, int]]:
-    """Maximal runs ``(first_interval, last_interval, direction)`` with zeros absorbed."""
+def _runs(d: np.ndarray, stop: np.ndarray | None = None) -> list[tuple[int, int, int]]:
+    """Maximal runs ``(first_interval, last_interval, direction)`` with zeros absorbed; with
+    ``stop`` (per interval: it starts at a reference stop) a run is also cut before such an
+    interval once the run has moved."""
     d = d.copy()
     nz = np.flatnonzero(d)
     if len(nz) == 0:
         return []
+    cut_here = np.zeros(len(d), dtype=bool)
+    if stop is not None:
+        cut_here = stop & (d != 0)
+        cut_here[: nz[0] + 1] = False
     d[: nz[0]] = d[nz[0]]
     for k in range(nz[0] + 1, len(d)):  # standing intervals join the preceding run
         if d[k] == 0:
             d[k] = d[k - 1]
-    cuts = np.flatnonzero(np.diff(d)) + 1
+    cuts = np.flatnonzero((np.diff(d) != 0) | cut_here[1:]) + 1
     starts = np.concatenate([[0], cuts])
     ends = np.concatenate([cuts - 1, [len(d) - 1]])
     return [(int(a), int(b), int(d[a])) for a, b in zip(starts, ends)]
 
 
-def gear_segments(ref: Trajectory, min_length: float = MIN_SEGMENT_LENGTH) -> list[tuple[int, int, int]]:
+def gear_segments(
+    ref: Trajectory, min_length: float = MIN_SEGMENT_LENGTH, *, split_at_stops: bool = False
+) -> list[tuple[int, int, int]]:
     """Gear segments as inclusive knot ranges ``(first, last, direction)``; consecutive segments
-    share the cusp knot. Empty if the reference never moves."""
+    share the cusp knot. Empty if the reference never moves.
+
+    ``split_at_stops`` also cuts a gear segment where the reference stops without changing gear
+    (a knot with ``|v| <= V_MOVING`` between moving intervals; typically the reference steers at
+    standstill there), so that the executed run stops and steers there too.
+    """
     if len(ref) < 2:
         return []
     d = interval_directions(ref)
+    stop = (np.abs(ref.v[:-1]) <= V_MOVING) if split_at_stops else None
     chord = np.hypot(np.diff(ref.x), np.diff(ref.y))
     while True:
-        runs = _runs(d)
+        runs = _runs(d, stop)
         short = [r for r in runs if chord[r[0] : r[1] + 1].sum() < min_length]
         if not short or len(runs) == 1:
             break
@@ -149,7 +165,7 @@ class SegmentPath:
         ax, ay = xs[start:stop], ys[start:stop]
         bx, by = xs[start + 1 : stop + 1], ys[start + 1 : stop + 1]
         ex, ey = bx - ax, by - ay
-        ll = ex * ex + ey * ey
+        ll = np.maximum(ex * ex + ey * ey, 1e-18)  # front chords of a non-kinematic reference may vanish
         t = ((px - ax) * ex + (py - ay) * ey) / ll
         lo = np.zeros_like(t)
         hi = np.ones_like(t)

@@ -65,9 +65,11 @@ class SimulationResult:
     Arrays have one entry per executed knot ``k`` (time ``t[k] = k dt``); ``a`` and
     ``steer_rate`` are the executed (saturated, disturbed) controls held from knot k to k+1, the
     last entry repeating the previous one (the :class:`~parkmind.trajectory.Trajectory`
-    convention); ``segment`` the gear segment tracked at knot k; ``lateral_error`` [m] the
-    rear-axle cross-track error to the current segment (left of travel positive) and
-    ``heading_error`` [rad] ``wrap(theta - theta_ref)`` there. Error statistics are over all knots.
+    convention); ``segment`` the index of the segment tracked at knot k (the gear segments, also
+    cut where the reference stops in gear unless ``stop_at_reference_stops`` is off);
+    ``lateral_error`` [m] the rear-axle cross-track error to the current segment (left of travel
+    positive) and ``heading_error`` [rad] ``wrap(theta - theta_ref)`` there. Error statistics are
+    over all knots.
     """
 
     success: bool

@@ -67,11 +67,11 @@ def speed_profile(path: SegmentPath, params: ControllerParams, vehicle: VehicleP
     limit = np.full(len(s), cap)
     if params.max_lateral_accel > 0.0:
         kappa = np.abs(np.tan(path.delta)) / vehicle.wheelbase
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):
             limit = np.minimum(limit, np.sqrt(params.max_lateral_accel / kappa))
     rate = np.abs(np.diff(path.delta)) / ds  # [rad/m] per chord
     knot_rate = np.maximum(np.concatenate([[0.0], rate]), np.concatenate([rate, [0.0]]))
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):
         limit = np.minimum(limit, params.steer_rate_usage * params.max_steer_rate / knot_rate)
     limit = np.maximum(limit, params.min_speed)
 

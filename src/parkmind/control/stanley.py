@@ -25,8 +25,10 @@ axis, so the car can only turn its direction of travel ``psi = theta + pi`` thro
 
 Linearised about the path (``e' = -u theta_e``, ``theta_e' = (u / L)(delta - delta_ff)``) the
 closed loop is ``e'' + (g_h u / L) e' + (k u / L) e = 0``: stable for any ``g_h, k > 0``. With
-the paper's ``k = 0.8`` and ``g_h = 1`` (plain Stanley) the damping ratio at 0.3 m/s for the sedan
-is only 0.19, so the default ``reverse_heading_gain`` is 3 (damping 0.56).
+the paper's ``k = 0.8`` and ``g_h = 1`` (plain Stanley) the damping ratio
+``zeta = (g_h / 2) sqrt(u / (k L))`` at 0.3 m/s for the sedan is only 0.19 (a 0.3 m offset
+overshoots by 0.16 m and settles in 47 s); the default ``reverse_heading_gain`` is 4
+(zeta = 0.74: 2 % overshoot, settles in 12 s).
 """
 
 from __future__ import annotations

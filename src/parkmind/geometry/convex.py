@@ -75,10 +75,10 @@ def _try_merge(p: list, q: list, a: tuple, b: tuple) -> list | None:
 def convex_decomposition(polygon: Polygon) -> list[Polygon]:
     """Split a (possibly nonconvex, possibly holed) polygon into interior-disjoint convex polygons
     whose union is exactly ``polygon``. A convex input is returned as one piece."""
-    if polygon.is_empty or polygon.area <= 0.0:
-        raise ValueError("cannot decompose an empty or zero-area polygon")
     if not polygon.is_valid:
         raise ValueError(f"cannot decompose an invalid polygon: {shapely.is_valid_reason(polygon)}")
+    if polygon.is_empty or polygon.area <= 0.0:
+        raise ValueError("cannot decompose an empty or zero-area polygon")
     if not polygon.interiors:
         verts = _drop_collinear(_ccw_vertices(polygon))
         if is_convex_ring(np.asarray(verts)):

@@ -2,6 +2,7 @@
 ``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world frame)."""
 
 from parkmind.io.reader import SUFFIXES, load_scene, read_text
+from parkmind.io.results import read_result_json, result_plan_and_trajectory, write_result_json
 from parkmind.io.scene_json import (
     read_scene_json,
     scene_from_dict,
@@ -17,7 +18,9 @@ __all__ = [
     "WORKSPACE_MARGIN",
     "load_scene",
     "parse_tpcap",
+    "read_result_json",
     "read_scene_json",
+    "result_plan_and_trajectory",
     "read_text",
     "read_tpcap_csv",
     "scene_from_dict",
@@ -25,5 +28,6 @@ __all__ = [
     "scene_to_dict",
     "scene_to_json",
     "tpcap_workspace",
+    "write_result_json",
     "write_scene_json",
 ]

@@ -161,8 +161,12 @@ def evaluate_iterate(scene, seg, sol: dict, margins, anchor_theta: float, option
     )
     sweep, owner, st = sweep_poses(X, U, dt, veh.wheelbase, integrator, substeps, options.check_substeps)
     sweep_v, sweep_min = collision_violations(scene, sweep, -options.overlap_tol, owner, st, between=True)
-    seen = {(v.kind, v.obstacle, v.edge) for v in knot_v}
-    viol += knot_v + [v for v in sweep_v if (v.kind, v.obstacle, v.edge) not in seen]
+    worst: dict = {}
+    for v in knot_v + sweep_v:  # per obstacle / boundary edge keep the largest shortfall
+        key = (v.kind, v.obstacle, v.edge)
+        if key not in worst or v.amount > worst[key].amount:
+            worst[key] = v
+    viol += list(worst.values())
     min_cl = min(knot_min, sweep_min, key=lambda m: m[0])
     # -- terminal region
     anchor = seg.anchor

@@ -25,6 +25,7 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any, Mapping
 
+from parkmind.errors import ConfigError
 from parkmind.geometry.cspace import clearance_radius
 from parkmind.plan.types import GroundedSegment, ManeuverPlan
 from parkmind.scene.pose import Pose, wrap_angle
@@ -52,7 +53,7 @@ class GroundingParams:
             value = getattr(self, f.name)
             if f.name == "soft_constraints":
                 if not isinstance(value, bool):
-                    raise TypeError(f"GroundingParams.soft_constraints must be a bool, got {value!r}")
+                    raise ConfigError(f"GroundingParams.soft_constraints must be a bool, got {value!r}")
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"GroundingParams.{f.name} must be a finite number, got {value!r}")
@@ -73,7 +74,7 @@ class GroundingParams:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise TypeError(f"unknown GroundingParams key(s) {unknown}; allowed: {sorted(known)}")
+            raise ConfigError(f"unknown GroundingParams key(s) {unknown}; allowed: {sorted(known)}")
         return cls(**dict(data))
 
     def with_(self, **changes: Any) -> "GroundingParams":

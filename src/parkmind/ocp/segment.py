@@ -18,9 +18,9 @@ import shapely
 from shapely.geometry import Polygon
 
 from parkmind.errors import SolverError
-from parkmind.geometry.footprint import body_corners, footprint, footprint_corners, footprints
-from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_pieces
-from parkmind.ocp.evaluate import blocked_terminal_region, classify, evaluate_iterate, make_diagnostics, sweep_poses
+from parkmind.geometry.footprint import body_corners, footprint, footprint_corners
+from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_per_knot
+from parkmind.ocp.evaluate import blocked_terminal_region, classify, evaluate_iterate, make_diagnostics
 from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates
 from parkmind.ocp.model import NX
 from parkmind.ocp.result import SegmentResult, TryRecord
@@ -29,20 +29,24 @@ from parkmind.ocp.transcription import WEIGHT_NAMES, MultipleShooting, build_nlp
 from parkmind.trajectory import Trajectory
 
 D_SAFE = 0.05  # [m] required footprint clearance d_safe (paper eq. 8)
-PIECE_BUCKETS = (2, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128)  # padded piece counts (NLP structures)
+N_BUCKETS = (15, 20, 25, 30, 35, 40, 50, 60, 70, 80, 100, 120)  # interval counts (NLP structures)
+PIECE_BUCKETS = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)  # padded pieces per knot
 VERTEX_BUCKETS = (3, 4, 6, 8, 12, 16, 24, 32, 64)  # padded vertices per piece
 DUMMY_OFFSET = 50.0  # [m] dummy pieces sit this far below the workspace
 
 
 @dataclass(frozen=True)
 class CostWeights:
-    """Weights of the stage cost l (eq. 8) and the extra terms; integrals use ``dt``."""
+    """Weights of the stage cost l (eq. 8) and of the extra terms, in SI units.
 
-    w_a: float = 0.5  # acceleration^2 [1/(m^2 s^-3)]
+    The stage terms are integrated over time (``sum dt * w * q^2``), so the cost does not depend
+    on N; the terminal penalty uses the grounded ``w_pos``/``w_theta`` (eq. 6)."""
+
+    w_a: float = 0.5  # acceleration^2
     w_steer_rate: float = 1.0  # steering rate^2
     w_delta: float = 0.2  # steering angle^2
     w_v: float = 0.5  # velocity^2; with w_time sets the nominal speed sqrt(w_time / w_v) = 1 m/s
-    w_time: float = 0.5  # horizon T [1/s]
+    w_time: float = 0.5  # horizon T (free final time)
     w_slack: float = 1.0e3  # obstacle slack, linear (exact penalty) [1/m]
     w_slack2: float = 1.0e4  # obstacle slack, quadratic [1/m^2]
     w_stop: float = 10.0  # terminal speed^2 (stop penalty of Phi_i; v_T = 0 is also a bound)
@@ -57,10 +61,12 @@ class SegmentOptions:
     """System-defined settings of the segment OCP (the paper leaves them open; see docs/ocp.md)."""
 
     d_safe: float = D_SAFE  # [m] clearance required at every knot
-    piece_margin: float = 2.0  # [m] include pieces this close to the guess's swept footprints
+    piece_margin: float = 1.5  # [m] a knot includes the pieces this close to a nearby guess footprint
+    window_length: float = 1.0  # [m] "nearby": guess knots within this path length of the knot
     step_length: float = 0.25  # [m] guess path length per interval when N is chosen
     n_min: int = 15  # intervals, lower clamp
     n_max: int = 80  # intervals, upper clamp (first tries)
+    n_max_retry: int = 120  # intervals, upper clamp of the "longer horizon" retry
     radius_factors: tuple[float, ...] = (1.0, 1.3, 1.8)  # Dubins radii, x R_min
     v_nominal: float = 1.0  # [m/s] cruise speed of the guess
     accel_fraction: float = 0.5  # guess acceleration, x max_accel
@@ -96,9 +102,14 @@ def _bucket(n: int, buckets) -> int:
     raise SolverError(f"{n} exceeds the largest supported size {buckets[-1]}; simplify the scene geometry")
 
 
-def choose_n(length: float, options: SegmentOptions) -> int:
-    """Intervals for a guess of ``length`` [m]: about ``step_length`` each, clamped to [n_min, n_max]."""
-    return int(min(options.n_max, max(options.n_min, round(length / options.step_length))))
+def choose_n(length: float, options: SegmentOptions, cap: int | None = None) -> int:
+    """Intervals for a guess of ``length`` [m]: about ``step_length`` each, clamped to
+    [n_min, cap] (default ``n_max``) and rounded up to the next of :data:`N_BUCKETS` when that stays
+    within the cap (fewer distinct NLP structures to build)."""
+    cap = options.n_max if cap is None else cap
+    n = int(min(cap, max(options.n_min, math.ceil(length / options.step_length))))
+    up = next((b for b in N_BUCKETS if b >= n), n)
+    return up if up <= cap else n
 
 
 def _check_inputs(scene, x_init, seg) -> np.ndarray:
@@ -115,28 +126,6 @@ def _check_inputs(scene, x_init, seg) -> np.ndarray:
     return x
 
 
-def _next_try(att, candidates, ci: int, N: int, factor: float, extended: bool, extra: set, transcription, options):
-    """The retry rule (docs/ocp.md): ``(ci, N, factor, extended, reason)`` of the next try, or None.
-
-    1. the solution came close to pieces left out of the NLP -> same guess, with them;
-    2. a collision -> the next Dubins candidate (another turning radius);
-    3. otherwise (iteration limit, solver failure, terminal miss) -> once a longer horizon
-       (``retry_n_factor`` x N and x the T bound) on the same guess, then the next candidate."""
-    if att.missing - extra:
-        return ci, N, factor, extended, f"re-solve with {len(att.missing - extra)} more nearby piece(s)"
-
-    def fresh(k):
-        n = transcription.N if transcription.N is not None else choose_n(candidates[k].length, options)
-        return k, n, 1.0, False, f"next Dubins guess R={candidates[k].radius:.2f} m"
-
-    if att.status != "collision" and not extended:
-        n = N if transcription.N is not None else int(math.ceil(options.retry_n_factor * N))
-        return ci, n, options.retry_n_factor, True, "longer horizon (more intervals, larger T bound)"
-    if ci + 1 < len(candidates):
-        return fresh(ci + 1)
-    return None
-
-
 def _dummy_piece(scene) -> ConvexPiece:
     minx, miny, maxx, _ = scene.workspace.bounds
     c = np.array([0.5 * (minx + maxx), miny - DUMMY_OFFSET])
@@ -144,39 +133,61 @@ def _dummy_piece(scene) -> ConvexPiece:
     return ConvexPiece(verts, "boundary", -1, (), Polygon(verts))
 
 
+def _selection(scene, poses: np.ndarray, options: SegmentOptions) -> list[set]:
+    """Pieces per knot 1..N near the footprints of ``poses`` ``(N + 1, 3)`` (see docs/ocp.md)."""
+    corners = footprint_corners(scene.vehicle, poses)
+    step = max(float(np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T))) / max(len(poses) - 1, 1), 1e-3)
+    window = int(math.ceil(options.window_length / step))
+    return [set(s) for s in select_per_knot(environment_pieces(scene), corners, options.piece_margin, window)[1:]]
+
+
 @dataclass
-class _Attempt:
+class _Try:
     record: TryRecord
     status: str
     sol: dict
     violations: list
     info: dict
-    cost: float
-    selected: set
-    outcome: str
     solver_status: str
     iterations: int
     solve_time: float
-    missing: set
+    cost: float
 
     @property
     def score(self) -> tuple:
         return (self.status != "solved", sum(v.amount for v in self.violations))
 
 
-def _attempt(scene, x_init, seg, cand: PathGuess, N: int, horizon_factor: float, extra: set, options, transcription, solver, reason):
+@dataclass(frozen=True)
+class _Start:
+    """What one try starts from."""
+
+    cand: int  # index of the Dubins candidate
+    X: np.ndarray  # (N + 1, 5) warm start
+    U: np.ndarray  # (N, 2)
+    T: float  # [s]
+    T_bounds: tuple[float, float]  # [s]
+    selection: list  # per knot 1..N, sets of piece indices
+    extended: bool  # the "longer horizon" retry was used
+    reason: str
+
+
+def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> _Start:
+    veh = scene.vehicle
+    k = knot_guess(cands[ci], N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
+    t_lo = max(options.time_bounds[0] * k.T, options.min_dt * N)
+    t_hi = max(options.time_bounds[1] * k.T * factor, t_lo + 1.0)
+    return _Start(ci, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], options), extended, reason)
+
+
+def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: float, options, transcription, solver) -> _Try:
     veh = scene.vehicle
     pieces_all = environment_pieces(scene)
-    knots = knot_guess(cand, N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
-    theta_anchor = float(cand.poses[-1, 2])  # anchor heading unwrapped next to the guess's end
-    # -- nearby pieces
-    stride = 5
-    corridor = shapely.union_all(footprints(veh, np.vstack([cand.poses[::stride], cand.poses[-1:]])))
-    selected = set(select_pieces(pieces_all, corridor, options.piece_margin)) | extra
-    sel = sorted(selected)
-    real = [pieces_all[i] for i in sel]
-    P = _bucket(len(real), PIECE_BUCKETS)
-    V = _bucket(max([len(p.vertices) for p in real] + [3]), VERTEX_BUCKETS)
+    X0, U0, N = start.X, start.U, len(start.U)
+    sel = [sorted(s) for s in start.selection]
+    used = sorted(set().union(*start.selection)) if sel else []
+    P = _bucket(max([len(s) for s in sel] + [1]), PIECE_BUCKETS)
+    V = _bucket(max([len(pieces_all[i].vertices) for i in used] + [3]), VERTEX_BUCKETS)
     t_build = time.perf_counter()
     try:
         nlp = build_nlp(N, P, V, transcription, solver)
@@ -185,21 +196,19 @@ def _attempt(scene, x_init, seg, cand: PathGuess, N: int, horizon_factor: float,
     build_time = time.perf_counter() - t_build
     lay = nlp.layout
     dummy = _dummy_piece(scene)
-    pieces = real + [dummy] * (P - len(real))
-    vertices = np.empty((P, V, 2))
-    for j, pc in enumerate(pieces):
-        vv = pc.vertices
-        vertices[j, : len(vv)] = vv
-        vertices[j, len(vv) :] = vv.mean(axis=0)  # strictly interior: never an active row
+    slots = [[pieces_all[i] for i in s] + [dummy] * (P - len(s)) for s in sel]
+    vertices = np.empty((N, P, V, 2))
+    for t, row in enumerate(slots):
+        for j, pc in enumerate(row):
+            vv = pc.vertices
+            vertices[t, j, : len(vv)] = vv
+            vertices[t, j, len(vv) :] = vv.mean(axis=0)  # strictly interior: never an active row
     # -- margins: d_safe, ramped up from a start that is already closer than d_safe
-    polys = np.array([p.polygon for p in real], dtype=object)
-    c0 = float(np.min(shapely.distance(footprint(veh, x_init[:3]), polys))) if len(real) else np.inf
-    steps = np.arange(1, N + 1)
-    margins = np.minimum(options.d_safe, max(c0, 0.0) + steps * options.margin_ramp)
+    polys = np.array([pieces_all[i].polygon for i in used], dtype=object)
+    c0 = float(np.min(shapely.distance(footprint(veh, x_init[:3]), polys))) if len(used) else np.inf
+    margins = np.minimum(options.d_safe, max(c0, 0.0) + np.arange(1, N + 1) * options.margin_ramp)
     # -- warm start
-    corners = footprint_corners(veh, knots.X[1:, :3])
-    phi0, b0, s0 = hyperplane_warm_start(corners, pieces, options.d_safe)
-    w0 = lay.join_w(knots.X, knots.U, knots.T, phi0, b0, s0)
+    phi0, b0, s0 = hyperplane_warm_start(footprint_corners(veh, X0[1:, :3]), slots, options.d_safe)
     p = lay.join_p(
         veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
         options.weights.vector(), margins, vertices, phi0, b0,
@@ -217,14 +226,11 @@ def _attempt(scene, x_init, seg, cand: PathGuess, N: int, horizon_factor: float,
     else:
         Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
     Ulo = np.tile([-veh.max_accel, -veh.max_steer_rate], (N, 1))
-    Uhi = -Ulo
-    T_lo = max(options.time_bounds[0] * knots.T, options.min_dt * N)
-    T_hi = max(options.time_bounds[1] * knots.T * horizon_factor, T_lo + 1.0)
+    t_lo, t_hi = start.T_bounds
     zeros, infs = np.zeros((N, P)), np.full((N, P), inf)
-    lbx = lay.join_w(Xlo, Ulo, T_lo, -infs, -infs, zeros)
-    ubx = lay.join_w(Xhi, Uhi, T_hi, infs, infs, infs)
-    w0 = np.clip(w0, lbx, ubx)
-    w0[lay.n_x + lay.n_u] = min(max(knots.T, T_lo), T_hi)
+    lbx = lay.join_w(Xlo, Ulo, t_lo, -infs, -infs, zeros)
+    ubx = lay.join_w(Xhi, -Ulo, t_hi, infs, infs, infs)
+    w0 = np.clip(lay.join_w(X0, U0, start.T, phi0, b0, s0), lbx, ubx)
     n_sep = N * P * lay.rows_per_pair
     lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), [-inf]])
     ubg = np.concatenate([np.zeros(lay.n_g_dyn), np.full(n_sep, inf), [inf if seg.is_final else seg.radius**2]])
@@ -235,36 +241,47 @@ def _attempt(scene, x_init, seg, cand: PathGuess, N: int, horizon_factor: float,
     stats = nlp.solver.stats()
     solver_status = str(stats.get("return_status", "unknown"))
     iterations = int(stats.get("iter_count", 0))
-    outcome = solver.outcome(stats)
     sol = lay.split_w(np.asarray(out["x"]).ravel())
-    sol["S"] = sol["S"][:, : len(real)]
+    real = np.array([[j < len(s) for j in range(P)] for s in sel], dtype=bool).reshape(N, P)
+    sol["S"] = np.where(real, sol["S"], 0.0)
     cost = float(out["f"])
-    violations, info = evaluate_iterate(scene, seg, sol, margins, theta_anchor, options, transcription.integrator, transcription.substeps)
-    status = classify(violations, outcome)
-    missing: set = set()
-    if status == "collision":
-        missing = _missing_pieces(scene, sol, selected, options, transcription)
-    record = TryRecord(
-        guess_radius=cand.radius, guess_length=cand.length, guess_collision=cand.collision, N=N, pieces=len(real), status=status,
-        solver_status=solver_status, iterations=iterations, solve_time=solve_time, build_time=build_time,
-        cost=cost, reason=reason,
+    violations, info = evaluate_iterate(
+        scene, seg, sol, margins, theta_anchor, options, transcription.integrator, transcription.substeps
     )
-    return _Attempt(record, status, sol, violations, info, cost, selected, outcome, solver_status, iterations, solve_time, missing)
+    status = classify(violations, solver.outcome(stats))
+    record = TryRecord(
+        guess_radius=cand.radius, guess_length=cand.length, guess_collision=cand.collision, N=N, pieces=len(used),
+        status=status, solver_status=solver_status, iterations=iterations, solve_time=solve_time,
+        build_time=build_time, cost=cost, reason=start.reason,
+    )
+    return _Try(record, status, sol, violations, info, solver_status, iterations, solve_time, cost)
 
 
-def _missing_pieces(scene, sol, selected: set, options, transcription) -> set:
-    """Pieces left out of the NLP that the solved sweep comes within ``d_safe`` of."""
-    pieces_all = environment_pieces(scene)
-    rest = [i for i in range(len(pieces_all)) if i not in selected]
-    if not rest:
-        return set()
-    X, U, T = sol["X"], sol["U"], sol["T"]
-    sweep, _, _ = sweep_poses(X, U, T / len(U), scene.vehicle.wheelbase, transcription.integrator,
-                              transcription.substeps, options.check_substeps)
-    swept = shapely.union_all(footprints(scene.vehicle, np.vstack([X[:, :3], sweep])))
-    polys = np.array([pieces_all[i].polygon for i in rest], dtype=object)
-    near = shapely.distance(polys, swept) <= options.d_safe + options.slack_tol
-    return {rest[k] for k in np.flatnonzero(near)}
+def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, options) -> _Start | None:
+    """The retry rule (docs/ocp.md), or None when the schedule is exhausted.
+
+    1. collision and the iterate came near pieces its knots did not include -> re-solve from the
+       iterate with them added;
+    2. collision -> the next Dubins candidate (another turning radius);
+    3. otherwise (iteration limit, solver failure, terminal miss) -> once a longer horizon
+       (``retry_n_factor`` x N and x the T bound) on the same guess, then the next candidate."""
+    N = len(start.U)
+    if att.status == "collision":
+        near = _selection(scene, att.sol["X"][:, :3], options)
+        merged = [a | b for a, b in zip(start.selection, near)]
+        added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
+        if added:
+            return _Start(start.cand, att.sol["X"], att.sol["U"], att.sol["T"], start.T_bounds, merged, start.extended,
+                          f"re-solve from the last iterate with {added} more knot/piece pairs")
+    if att.status != "collision" and not start.extended and transcription.N is None:
+        n = max(choose_n(options.retry_n_factor * N * options.step_length, options, options.n_max_retry), N + 1)
+        return _fresh_start(scene, x_init, cands, start.cand, n, options.retry_n_factor, True,
+                            "longer horizon (more intervals, larger T bound)", options)
+    if start.cand + 1 < len(cands):
+        ci = start.cand + 1
+        n = transcription.N or choose_n(cands[ci].length, options)
+        return _fresh_start(scene, x_init, cands, ci, n, 1.0, False, f"next Dubins guess R={cands[ci].radius:.2f} m", options)
+    return None
 
 
 def solve_segment(
@@ -281,26 +298,25 @@ def solve_segment(
 
     Non-convergence and infeasibility are statuses of the returned :class:`SegmentResult`, never
     exceptions; :class:`parkmind.errors.SolverError` only when the back end cannot be set up.
+    ``solve_time`` and ``iterations`` are summed over all tries.
     """
     x_init = _check_inputs(scene, x_init, seg)
-    candidates = path_candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
+    cands = path_candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
     blocked = blocked_terminal_region(scene, seg)
     if blocked:
-        return _blocked_result(scene, x_init, seg, candidates[0], blocked, options, transcription)
-    extra: set = set()
-    attempts: list[_Attempt] = []
-    c0 = candidates[0]
-    state = (0, transcription.N or choose_n(c0.length, options), 1.0, False, f"Dubins guess R={c0.radius:.2f} m")
+        return _blocked_result(scene, x_init, seg, cands[0], blocked, options, transcription)
+    n0 = transcription.N or choose_n(cands[0].length, options)
+    start = _fresh_start(scene, x_init, cands, 0, n0, 1.0, False, f"Dubins guess R={cands[0].radius:.2f} m", options)
+    attempts: list[_Try] = []
     spent = 0.0
-    while state is not None and len(attempts) < options.max_tries and spent < options.time_budget:
-        ci, N, factor, extended, reason = state
-        att = _attempt(scene, x_init, seg, candidates[ci], N, factor, extra, options, transcription, solver, reason)
+    while start is not None and len(attempts) < options.max_tries and spent < options.time_budget:
+        cand = cands[start.cand]
+        att = _solve(scene, x_init, seg, cand, start, float(cand.poses[-1, 2]), options, transcription, solver)
         attempts.append(att)
         spent += att.solve_time
         if att.status == "solved":
             break
-        state = _next_try(att, candidates, ci, N, factor, extended, extra, transcription, options)
-        extra |= att.missing
+        start = _next_start(scene, x_init, att, start, cands, transcription, options)
     best = next((a for a in attempts if a.status == "solved"), None) or min(attempts, key=lambda a: a.score)
     traj = _trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index)
     tries = [a.record for a in attempts]

@@ -22,6 +22,7 @@ the mode sign of ``v`` and the actuator limits are variable bounds.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import casadi as ca
 import numpy as np
@@ -174,20 +175,14 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     B0 = ca.reshape(p[o + npj : o + 2 * npj], P, N)
 
     dt = T / N
-    corners_body = [(cb[0, k], cb[1, k]) for k in range(4)]
-    g_dyn, g_sep = [], []
-    stage = 0
-    for t in range(N):
-        xt, ut = X[:, t], U[:, t]
-        g_dyn.append(X[:, t + 1] - step(xt, ut, dt, L, integrator=integrator, substeps=substeps, lib=ca))
-        stage += dt * (
-            wt["w_a"] * ut[0] ** 2 + wt["w_steer_rate"] * ut[1] ** 2 + wt["w_delta"] * xt[4] ** 2 + wt["w_v"] * xt[3] ** 2
-        )
-        corners = footprint_corner_expr(X[:, t + 1], corners_body)
-        for j in range(P):
-            c0 = (t * P + j) * V
-            vj = [(verts[0, c0 + m], verts[1, c0 + m]) for m in range(V)]
-            g_sep.extend(separation_rows(corners, PHI[j, t], B[j, t], S[j, t], margins[t], vj))
+    step_fn, stage_fn, sep_fn = _knot_functions(P, V, integrator, substeps)
+    # mapped over the N intervals / knots 1..N (built in C++, not in a Python loop)
+    x_next = step_fn.map(N)(X[:, :N], U, dt, L)
+    g_dyn = [ca.vec(X[:, 1:] - x_next)]  # column t = interval t
+    weights_stage = ca.vertcat(wt["w_a"], wt["w_steer_rate"], wt["w_delta"], wt["w_v"])
+    stage = dt * ca.sum2(stage_fn.map(N)(X[:, :N], U, weights_stage))
+    rows = sep_fn.map(N)(X[:, 1:], PHI, B, S, margins.T, verts, cb)  # (P * (4 + V), N)
+    g_sep = [ca.vec(rows)]
     slack_cost = wt["w_slack"] * ca.sum1(ca.vec(S)) + wt["w_slack2"] * ca.sumsqr(S)
     plane_cost = wt["w_plane"] * (ca.sumsqr(PHI - PHI0) + ca.sumsqr(B - B0))
     xT = X[:, N]
@@ -199,6 +194,24 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     g = ca.vertcat(*g_dyn, *g_sep, g_term)
     assert g.shape[0] == layout.n_g
     return {"x": w, "p": p, "f": f, "g": g}
+
+
+@lru_cache(maxsize=64)
+def _knot_functions(P: int, V: int, integrator: str, substeps: int):
+    """CasADi functions of one interval / knot: RK4 step, stage cost, separation rows."""
+    x, u, dt, L = ca.SX.sym("x", NX), ca.SX.sym("u", NU), ca.SX.sym("dt"), ca.SX.sym("L")
+    step_fn = ca.Function("step", [x, u, dt, L], [step(x, u, dt, L, integrator=integrator, substeps=substeps, lib=ca)])
+    wst = ca.SX.sym("w", 4)
+    stage_fn = ca.Function("stage", [x, u, wst], [wst[0] * u[0] ** 2 + wst[1] * u[1] ** 2 + wst[2] * x[4] ** 2 + wst[3] * x[3] ** 2])
+    phi, b, sl = ca.SX.sym("phi", P), ca.SX.sym("b", P), ca.SX.sym("s", P)
+    margin, verts, cb = ca.SX.sym("margin"), ca.SX.sym("verts", 2, P * V), ca.SX.sym("cb", 2, 4)
+    corners = footprint_corner_expr(x, [(cb[0, k], cb[1, k]) for k in range(4)])
+    rows = []
+    for j in range(P):
+        vj = [(verts[0, j * V + m], verts[1, j * V + m]) for m in range(V)]
+        rows.extend(separation_rows(corners, phi[j], b[j], sl[j], margin, vj))
+    sep_fn = ca.Function("separation", [x, phi, b, sl, margin, verts, cb], [ca.vertcat(*rows)])
+    return step_fn, stage_fn, sep_fn
 
 
 _CACHE: dict = {}

@@ -3,8 +3,8 @@
 :func:`validate` checks an assembled trajectory against the scene and the grounded plan without
 using anything of the OCP: collisions are exact shapely polygon tests of a densely sampled sweep
 (:mod:`parkmind.validation.sweep`), the dynamics are re-integrated with the validator's own RK4
-(:mod:`parkmind.validation.kinematics`). It never raises on bad data; every problem is a
-:class:`ValidationError` in the report.
+(:mod:`parkmind.validation.kinematics`); nothing is imported from :mod:`parkmind.ocp`. It never
+raises on bad data; every problem is a :class:`ValidationError` in the report.
 
 Knot/segment convention (:class:`~parkmind.trajectory.Trajectory`): ``segment[k]`` labels knot k
 and the interval k -> k+1 it starts (its controls ``a[k]``, ``steer_rate[k]`` act there). Where
@@ -30,7 +30,6 @@ import shapely
 
 from parkmind.geometry.clearance import boundary_penetration, clearance_matrix
 from parkmind.geometry.footprint import footprint_corners
-from parkmind.ocp.grounding import terminal_errors
 from parkmind.plan.types import GroundedSegment
 from parkmind.scene.pose import Pose, wrap_angle
 from parkmind.scene.scene import Scene
@@ -231,25 +230,25 @@ def _check_continuity(ctx: _Ctx, ends, starts) -> None:
 
 def _check_terminal(ctx: _Ctx, grounded: Sequence[GroundedSegment], ends) -> None:
     o = ctx.opts
-    for seg, k in zip(grounded, ends):
+    for i, (seg, k) in enumerate(zip(grounded, ends)):
         pose = Pose(*ctx.pose(k))
         if seg.is_final:
             goal = ctx.scene.goal
             dpos, dth = pose.distance_to(goal), pose.heading_error(goal)
             if dpos > o.goal_position_tol:
-                ctx.add("goal_position", seg.index, k, None, dpos - o.goal_position_tol,
+                ctx.add("goal_position", i, k, None, dpos - o.goal_position_tol,
                         f"ends {dpos:.3f} m from the goal {ctx.fmt(goal.as_array())} (tolerance {o.goal_position_tol} m)")
             if dth > o.goal_heading_tol:
-                ctx.add("goal_heading", seg.index, k, None, dth - o.goal_heading_tol,
+                ctx.add("goal_heading", i, k, None, dth - o.goal_heading_tol,
                         f"ends {math.degrees(dth):.2f} deg off the goal heading "
                         f"(tolerance {math.degrees(o.goal_heading_tol):.2f} deg)")
             continue
-        dpos, dth = terminal_errors(pose, seg)
+        dpos, dth = pose.distance_to(seg.anchor), pose.heading_error(seg.anchor)
         pos_x = dpos - seg.radius - o.terminal_position_slack
         th_x = dth - seg.heading_tol - o.terminal_heading_slack
         if pos_x > 0.0 or th_x > 0.0:
-            ctx.add("terminal_region", seg.index, k, None, dpos - seg.radius if pos_x > 0.0 else dth - seg.heading_tol,
-                    f"endpoint misses its terminal region T_{seg.index} around the anchor {ctx.fmt(seg.anchor.as_array())}: "
+            ctx.add("terminal_region", i, k, None, dpos - seg.radius if pos_x > 0.0 else dth - seg.heading_tol,
+                    f"endpoint misses its terminal region T_{i} around the anchor {ctx.fmt(seg.anchor.as_array())}: "
                     f"{dpos:.3f} m (allowed {seg.radius:.3f} m), {math.degrees(dth):.2f} deg "
                     f"(allowed {math.degrees(seg.heading_tol):.2f} deg)")
 
@@ -343,23 +342,23 @@ def _check_sweep(ctx: _Ctx, motion: Motion) -> int:
         sel = sel[np.argsort(time[sel], kind="stable")]
         first = sel[0]
         exact = sel[~hits.near_only[sel]]
-        probe = exact[np.unique(np.linspace(0, len(exact) - 1, min(len(exact), DEPTH_SAMPLES)).round().astype(int))] if len(exact) else exact
-        t0, t1 = float(time[first]), float(time[sel[-1]])
+        probe = exact[np.unique(np.linspace(0, len(exact) - 1, min(len(exact), DEPTH_SAMPLES)).round().astype(int))]
+        t0, t1 = float(time[first]), float(time[sel].max())
         pose = tuple(hits.pose[first])
         if g == BOUNDARY:
             depths = np.array([boundary_penetration(scene, hits.pose[s]) for s in probe])
             depth = float(depths.max()) if len(depths) else 0.0
             edge = _boundary_edge(scene, hits.pose[probe[np.argmax(depths)]] if len(depths) else hits.pose[first])
             ctx.add("boundary", i, t0, pose, depth,
-                    f"footprint leaves the workspace across edge {edge} from t={t0:.2f} s"
-                    + (f" to {t1:.2f} s, by up to {depth:.3f} m" if len(exact) else
-                       " (contact within the sweep resolution; cannot be excluded)"), obstacle=edge)
+                    f"footprint leaves the workspace across edge {edge} "
+                    + (f"(by up to {depth:.3g} m, outside until t={t1:.2f} s)" if len(exact) else
+                       "(contact within the sweep resolution; cannot be excluded)"), obstacle=edge)
         else:
             depth = float(-clearance_matrix(scene, hits.pose[probe])[:, g].min()) if len(probe) else 0.0
             ctx.add("collision", i, t0, pose, max(depth, 0.0),
-                    f"footprint hits obstacle {g} from t={t0:.2f} s"
-                    + (f" to {t1:.2f} s, penetration up to {max(depth, 0.0):.3f} m" if len(exact) else
-                       " (contact within the sweep resolution; cannot be excluded)"), obstacle=int(g))
+                    f"footprint hits obstacle {g} "
+                    + (f"(penetration up to {max(depth, 0.0):.3g} m, in contact until t={t1:.2f} s)" if len(exact) else
+                       "(contact within the sweep resolution; cannot be excluded)"), obstacle=int(g))
     return hits.n_samples
 
 

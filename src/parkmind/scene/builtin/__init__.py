@@ -46,20 +46,20 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     # bay-reverse: aisle 5.0-6.5 m, bay 2.45-2.75 m (vehicle width + 0.60..0.90 m)
     "bay-reverse-01": ("bay-reverse", {"aisle_width": 6.0, "bay_width": 2.60}),
     "bay-reverse-02": ("bay-reverse", {"aisle_width": 6.5, "bay_width": 2.75}),
-    "bay-reverse-03": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.60}),
-    "bay-reverse-04": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.75}),
-    "bay-reverse-05": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.50, "neighbour_offset": 0.15}),
-    # parallel: slot 1.30-1.45 x 4.50 m, street 5.0-6.5 m
+    "bay-reverse-03": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.50, "neighbour_offset": 0.10}),
+    "bay-reverse-04": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.50, "neighbour_offset": 0.20}),
+    "bay-reverse-05": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.45, "neighbour_offset": 0.20, "start_x": 0.0}),
+    # parallel: slot 6.25-6.50 m (1.39-1.44 x 4.50 m), street 5.0-6.5 m
     "parallel-01": ("parallel", {"slot_length": 6.50, "street_width": 6.5}),
-    "parallel-02": ("parallel", {"slot_length": 6.30, "street_width": 6.0}),
-    "parallel-03": ("parallel", {"slot_length": 6.10, "street_width": 6.0}),
-    "parallel-04": ("parallel", {"slot_length": 6.50, "street_width": 5.0}),
-    "parallel-05": ("parallel", {"slot_length": 5.90, "street_width": 5.5}),
-    # angled: 45-75 degrees, aisle 5.0-6.0 m, bay 2.5-2.75 m, two back-in
-    "angled-01": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.5, "bay_width": 2.60}),
-    "angled-02": ("angled", {"bay_angle": 60 * _DEG, "aisle_width": 5.5, "bay_width": 2.60}),
+    "parallel-02": ("parallel", {"slot_length": 6.40, "street_width": 6.0}),
+    "parallel-03": ("parallel", {"slot_length": 6.30, "street_width": 5.5}),
+    "parallel-04": ("parallel", {"slot_length": 6.25, "street_width": 6.0}),
+    "parallel-05": ("parallel", {"slot_length": 6.30, "street_width": 5.0}),
+    # angled: 45-75 degrees, aisle 5.0-5.5 m, bay 2.5-2.75 m, two backed in
+    "angled-01": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.0, "bay_width": 2.50}),
+    "angled-02": ("angled", {"bay_angle": 60 * _DEG, "aisle_width": 5.0, "bay_width": 2.50}),
     "angled-03": ("angled", {"bay_angle": 75 * _DEG, "aisle_width": 5.0, "bay_width": 2.75}),
-    "angled-04": ("angled", {"bay_angle": 60 * _DEG, "aisle_width": 6.0, "bay_width": 2.60, "back_in": 1.0}),
+    "angled-04": ("angled", {"bay_angle": 75 * _DEG, "aisle_width": 5.5, "bay_width": 2.60, "back_in": 1.0}),
     "angled-05": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.0, "bay_width": 2.50, "back_in": 1.0}),
     # garage: street 5.0-6.5 m, door 2.5-2.75 m, driveway 0-3 m
     "garage-01": ("garage", {"street_width": 6.5, "door_width": 2.75, "driveway_length": 3.0}),
@@ -67,30 +67,33 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     "garage-03": ("garage", {"street_width": 5.5, "door_width": 2.60, "driveway_length": 1.0}),
     "garage-04": ("garage", {"street_width": 5.0, "door_width": 2.75, "driveway_length": 0.5}),
     "garage-05": ("garage", {"street_width": 6.0, "door_width": 2.60, "driveway_length": 3.0, "back_in": 1.0}),
-    # dead-end: corridor 4.2-5.5 m, with and without a recess
-    "dead-end-01": ("dead-end", {"corridor_width": 5.5}),
-    "dead-end-02": ("dead-end", {"corridor_width": 5.0, "pocket_depth": 3.0}),
-    "dead-end-03": ("dead-end", {"corridor_width": 4.5, "pocket_depth": 4.0, "pocket_width": 3.0}),
-    "dead-end-04": ("dead-end", {"corridor_width": 5.2, "end_length": 9.0}),
-    "dead-end-05": ("dead-end", {"corridor_width": 4.2, "pocket_depth": 5.0, "pocket_width": 3.0}),
+    # dead-end: corridor 4.8-5.5 m, driveway recess 2.8-3.4 m wide, 2.0-5.0 m deep
+    "dead-end-01": ("dead-end", {"corridor_width": 5.5, "pocket_width": 3.4}),
+    "dead-end-02": ("dead-end", {"corridor_width": 5.0, "pocket_width": 3.2}),
+    "dead-end-03": ("dead-end", {"corridor_width": 4.8, "pocket_width": 3.0, "pocket_offset": 5.5}),
+    "dead-end-04": ("dead-end", {"corridor_width": 5.0, "pocket_width": 2.8, "pocket_depth": 4.8, "pocket_offset": 4.5}),
+    "dead-end-05": ("dead-end", {"corridor_width": 5.2, "pocket_width": 3.4, "pocket_depth": 2.0, "end_length": 12.0}),
     # aisle-exit: hall 5.0-6.5 m, lane 2.5-2.75 m, gap 2.6-3.5 m
     "aisle-exit-01": ("aisle-exit", {"aisle_width": 6.5, "lane_width": 2.75, "gap_width": 3.5}),
     "aisle-exit-02": ("aisle-exit", {"aisle_width": 6.0, "lane_width": 2.70, "gap_width": 3.0}),
-    "aisle-exit-03": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.60, "gap_width": 3.0}),
-    "aisle-exit-04": ("aisle-exit", {"aisle_width": 5.0, "lane_width": 2.70, "gap_width": 2.8}),
+    "aisle-exit-03": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.60, "gap_width": 3.0, "lane_length": 5.5}),
+    "aisle-exit-04": ("aisle-exit", {"aisle_width": 5.0, "lane_width": 2.70, "gap_width": 2.8, "mouth_chamfer": 2.5}),
     "aisle-exit-05": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.50, "gap_width": 2.6, "foot_length": 3.0}),
-    # l-corridor: corridor 4.0-5.5 m, bay 2.5-2.75 m
-    "l-corridor-01": ("l-corridor", {"corridor_width": 5.5, "bay_width": 2.75}),
+    # l-corridor: approach 4.0-5.5 m, bay aisle 5.0-5.5 m, bay 2.6-2.75 m, 3.0-4.0 m to pull past
+    "l-corridor-01": ("l-corridor", {"corridor_width": 5.5, "bay_width": 2.75, "end_margin": 4.0}),
     "l-corridor-02": ("l-corridor", {"corridor_width": 5.0, "bay_width": 2.60}),
-    "l-corridor-03": ("l-corridor", {"corridor_width": 4.5, "bay_width": 2.60, "pillar": 0.6}),
-    "l-corridor-04": ("l-corridor", {"corridor_width": 5.0, "bay_width": 2.70, "back_in": 1.0}),
-    "l-corridor-05": ("l-corridor", {"corridor_width": 4.0, "bay_width": 2.75}),
-    # clutter: clearance 0.15-0.40 m around a seeded reference maneuver
+    "l-corridor-03": ("l-corridor", {"corridor_width": 4.5, "aisle_width": 5.0, "bay_width": 2.60, "pillar": 0.6}),
+    "l-corridor-04": (
+        "l-corridor",
+        {"corridor_width": 5.0, "bay_width": 2.70, "end_margin": 3.0, "back_in": 0.0},
+    ),
+    "l-corridor-05": ("l-corridor", {"corridor_width": 4.0, "aisle_width": 5.0, "bay_width": 2.75, "end_margin": 3.0}),
+    # clutter: clearance 0.15-0.40 m around a seeded reference maneuver (bay, exit, k-turn)
     "clutter-01": ("clutter", {"seed": 1, "clearance": 0.40}),
-    "clutter-02": ("clutter", {"seed": 2, "clearance": 0.30}),
-    "clutter-03": ("clutter", {"seed": 3, "clearance": 0.30}),
+    "clutter-02": ("clutter", {"seed": 5, "clearance": 0.30}),
+    "clutter-03": ("clutter", {"seed": 2, "clearance": 0.30}),
     "clutter-04": ("clutter", {"seed": 4, "clearance": 0.20}),
-    "clutter-05": ("clutter", {"seed": 5, "clearance": 0.15, "n_obstacles": 30}),
+    "clutter-05": ("clutter", {"seed": 6, "clearance": 0.15, "n_obstacles": 30}),
 }
 
 

@@ -37,6 +37,7 @@ def make_aisle_exit(
     lane_length: float = 5.0,  # [m] hall top wall to the lane end
     gap_width: float = 3.0,  # [m] floor wall to the partition's lower face
     foot_length: float = 1.5,  # [m] partition foot beyond the stem
+    mouth_chamfer: float = 1.5,  # [m] 45-degree chamfers widening the lane mouth (0: square)
     vehicle: VehicleParams = SEDAN,
     name: str = "aisle-exit-custom",
 ) -> Scene:
@@ -44,6 +45,12 @@ def make_aisle_exit(
     aw = aisle_width
     hall = rect(0.0, 0.0, HALL_LENGTH, aw)
     lane = rect(LANE_X, aw, LANE_X + lane_width, aw + lane_length)
+    pieces = [hall, lane]
+    c = mouth_chamfer
+    if c > 0.0:
+        x0, x1 = LANE_X, LANE_X + lane_width
+        pieces.append(Polygon([(x0 - c, aw), (x0, aw), (x0, aw + c)]))
+        pieces.append(Polygon([(x1, aw), (x1 + c, aw), (x1, aw + c)]))
     x0, x1 = PARTITION_X, PARTITION_X + WALL
     partition = Polygon(
         [(x0, gap_width), (x1 + foot_length, gap_width), (x1 + foot_length, gap_width + WALL),
@@ -59,6 +66,7 @@ def make_aisle_exit(
         "lane_length": lane_length,
         "gap_width": gap_width,
         "foot_length": foot_length,
+        "mouth_chamfer": c,
     }
     return build_scene(
         name=name,
@@ -68,7 +76,7 @@ def make_aisle_exit(
             f"Back out of a {lane_width:.2f} m lane into a {aw:.2f} m hall and pass under an L partition "
             f"({gap_width:.2f} m gap)."
         ),
-        workspace=union_outline([hall, lane]),
+        workspace=union_outline(pieces),
         obstacles=[partition],
         start=start,
         goal=goal,

@@ -13,8 +13,10 @@ sequence Python guarantees across versions):
 3. Obstacles -- boxes, L-shapes and convex polygons of 0.4-2.5 m -- are drawn in W, rejected
    if they touch ``S`` grown by ``clearance`` or another obstacle, and otherwise pushed
    towards ``S`` until their gap is ``clearance`` plus at most 0.15 m, so the clutter hugs the
-   maneuver. Candidates are drawn in one batch of ``10 * n_obstacles`` and accepted in order
-   while they keep 0.10 m from each other, up to ``n_obstacles``.
+   maneuver; pieces reaching past W's boundary are clipped 0.10 m inside it. Candidates are
+   drawn in one batch of ``10 * n_obstacles`` and accepted in order while they keep 0.10 m from
+   each other, up to ``n_obstacles``. Disjoint pieces clear of the boundary keep W \\ O
+   connected.
 
 Frame: translated so that W's lower-left corner is the origin. Start: the reference's first
 pose; goal: its last pose.
@@ -158,8 +160,9 @@ def _clutter(rng: random.Random, lot: Polygon, reserve: Polygon, n_obstacles: in
     ends = shapely.get_coordinates(shapely.shortest_line(cands, reserve)).reshape(-1, 2, 2)
     offsets = (ends[:, 1] - ends[:, 0]) * ((gap - extras) / gap)[:, None]
     moved = np.array([Polygon(p + o) for p, o in zip(shapes, offsets)])
-    inside = shapely.within(moved, lot)
-    moved[~inside] = shapely.intersection(moved[~inside], lot)
+    inner = lot.buffer(-OBSTACLE_SEPARATION, join_style="mitre")  # keeps W \\ O connected
+    inside = shapely.within(moved, inner)
+    moved[~inside] = shapely.intersection(moved[~inside], inner)
     ok = (
         (shapely.get_type_id(moved) == 3)  # Polygon
         & (shapely.area(moved) >= MIN_OBSTACLE_AREA)

@@ -3,13 +3,14 @@
 Frame: the street runs along +x, ``0 <= y <= corridor_width``, and ends at a wall at ``x = 0``;
 W extends to ``x = -(end_length + 12)``. A car is parked at the lower kerb (0.20 m from it)
 with its front bumper at ``x = -end_length``, so the free turning area is the last
-``end_length`` metres. Optionally a gate recess (``pocket_depth > 0``) opens in the upper wall,
-``pocket_width`` wide and ``pocket_offset`` from the end wall; W is then nonconvex. Refuse bins
-(1.2 x 0.7 m) stand in the lower corner at the end wall.
+``end_length`` metres. A driveway recess (``pocket_depth > 0``) opens in the upper wall,
+``pocket_width`` wide, its far side ``pocket_offset`` from the end wall (room to pull past it);
+W is then nonconvex. Refuse bins (0.7 x 1.2 m) stand in the lower corner at the end wall.
 
 Start: street centre, heading +x, rear bumper 0.30 m past the parked car's front. Goal: facing
-out (heading pi) in the lane beside the parked car, centred between it and the upper wall; the
-car must turn 180 degrees with a multi-point turn.
+out (heading pi) in the lane beside the parked car, centred between it and the upper wall. The
+car must turn 180 degrees: pull past the recess, back into it, drive out the other way (a
+three-point turn with corrections), or, without a recess, a many-point turn in the street.
 """
 
 from __future__ import annotations
@@ -40,9 +41,9 @@ def make_dead_end(
     *,
     corridor_width: float = 5.0,  # [m] wall to wall
     end_length: float = 11.0,  # [m] parked car's front bumper to the end wall
-    pocket_width: float = 3.2,  # [m] gate recess width along the street
-    pocket_depth: float = 0.0,  # [m] recess depth (0: no recess)
-    pocket_offset: float = 1.0,  # [m] end wall to the recess
+    pocket_width: float = 3.2,  # [m] recess width along the street
+    pocket_depth: float = 5.0,  # [m] recess depth (0: no recess)
+    pocket_offset: float = 5.0,  # [m] end wall to the recess's far side
     vehicle: VehicleParams = SEDAN,
     name: str = "dead-end-custom",
 ) -> Scene:

@@ -1,0 +1,1 @@
+"""Decision layer: deciders that propose maneuver plans and turn failures into feedback."""

@@ -1,0 +1,184 @@
+"""The online loop of SE-LLM-OCP (paper §III-A, Fig. 1): decide → ground → sequential OCPs →
+validate; on failure, feedback → revise; at most ``max_attempts`` attempts.
+
+Every attempt is recorded (:class:`AttemptRecord`): the proposal with its rationales (or why
+there was none), the grounded plan, the per-segment solver results, the validation errors and
+the feedback text. With ``feedback=False`` (the paper's "w/o failure feedback" ablation) later
+proposals get no diagnostics but the same attempt budget. Knowledge is retrieved once per run
+from a fixed knowledge-base version (the empty base by default).
+
+Nothing raises out of :func:`run_online` for bad decider output: a proposal without a plan, a
+decider that raises, or a solver back-end error each become a failed attempt.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field
+
+from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
+from parkmind.decision.evidence import describe_evidence, evidence_from_proposal, evidence_from_result
+from parkmind.errors import ConfigError, ParkmindError
+from parkmind.knowledge.base import EMPTY, KnowledgeBase
+from parkmind.ocp.sequential import PlanOptions, PlanResult, solve_plan
+from parkmind.plan.schema import plan_to_dict
+from parkmind.scene.scene import Scene
+
+MAX_ATTEMPTS = 3  # the paper's attempt budget
+
+
+@dataclass(frozen=True)
+class OnlineOptions:
+    """Settings of the online loop; ``plan`` holds the system-defined low-level settings."""
+
+    max_attempts: int = MAX_ATTEMPTS
+    feedback: bool = True  # False: the "w/o failure feedback" ablation
+    plan: PlanOptions = field(default_factory=PlanOptions)
+    time_budget: float | None = None  # [s] no new attempt starts after this much wall time
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.max_attempts, int) or self.max_attempts < 1:
+            raise ConfigError(f"max_attempts must be an integer >= 1, got {self.max_attempts!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class AttemptRecord:
+    """One attempt: proposal, its solution (if a plan was proposed), and the feedback it produced."""
+
+    index: int
+    proposal: Proposal
+    result: PlanResult | None
+    evidence: FailureEvidence | None
+    feedback: Feedback | None
+    timing: dict[str, float]  # [s] decide, solve, feedback
+    error: str | None = None  # a decider/solver exception, with traceback
+
+    @property
+    def success(self) -> bool:
+        return self.result is not None and self.result.success
+
+    def to_dict(self, scene: Scene) -> dict:
+        res = self.result
+        return {
+            "index": self.index,
+            "success": self.success,
+            "status": res.status if res is not None else "no_plan",
+            "plan": None if self.proposal.plan is None else plan_to_dict(self.proposal.plan, scene),
+            "proposal_error": self.proposal.error,
+            "proposal_notes": list(self.proposal.notes),
+            "grounding": None if res is None else res.to_dict(scene)["grounding"],
+            "segments": [] if res is None else [s.to_dict(scene.origin) for s in res.segments],
+            "validation": None if res is None or res.validation is None else res.validation.to_dict(scene.origin),
+            "evidence": None if self.evidence is None else self.evidence.to_dict(),
+            "feedback": None if self.feedback is None else self.feedback.text,
+            "llm_calls": [c.to_dict() for c in self.proposal.calls]
+            + ([c.to_dict() for c in self.feedback.calls] if self.feedback else []),
+            "timing": dict(self.timing),
+            "error": self.error,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class OnlineResult:
+    """Outcome of :func:`run_online`. ``final`` is the validated PlanResult, else the last one
+    that was solved (None if no attempt produced a plan)."""
+
+    success: bool
+    status: str  # "validated" or "attempts_exhausted" / "time_budget_exhausted"
+    decider: dict
+    knowledge_version: str
+    attempts: tuple[AttemptRecord, ...]
+    final: PlanResult | None
+    timing: dict[str, float]
+
+    def to_dict(self, scene: Scene) -> dict:
+        """The result JSON of ``parkmind plan``: the low-level result of ``final`` (or nulls)
+        extended with ``attempts``, ``decider`` and ``knowledge_version``."""
+        if self.final is not None:
+            d = self.final.to_dict(scene)
+        else:
+            d = {"scene": scene.name, "plan": None, "grounding": None, "trajectory": None, "validation": None,
+                 "metrics": None, "segments": [], "failed_segment": None}
+        d.update({
+            "success": self.success,
+            "status": self.status if not self.success else "validated",
+            "message": self.final.message if self.final is not None else self.attempts[-1].proposal.error,
+            "planner": "se-llm-ocp",
+            "decider": self.decider,
+            "knowledge_version": self.knowledge_version,
+            "attempts": [a.to_dict(scene) for a in self.attempts],
+            "timing": dict(self.timing),
+        })
+        return d
+
+
+def _safe_propose(decider: Decider, scene: Scene, ctx: DecisionContext) -> tuple[Proposal, str | None]:
+    try:
+        return decider.propose(scene, ctx), None
+    except Exception as exc:  # noqa: BLE001 - a decider bug must not lose the run
+        tb = traceback.format_exc()
+        return Proposal(plan=None, error=f"decider {decider.name} raised {type(exc).__name__}: {exc}"), tb
+
+
+def _safe_feedback(decider: Decider, scene: Scene, ev: FailureEvidence, ctx: DecisionContext) -> Feedback:
+    try:
+        return decider.feedback(scene, ev, ctx)
+    except Exception as exc:  # noqa: BLE001
+        return Feedback(text=describe_evidence(ev) + f"\n(feedback step raised {type(exc).__name__}: {exc})", evidence=ev)
+
+
+def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOptions(),
+               knowledge: KnowledgeBase = EMPTY) -> OnlineResult:
+    """Plan ``scene`` with ``decider`` in at most ``options.max_attempts`` attempts."""
+    t_start = time.perf_counter()
+    entries = knowledge.retrieve(scene)
+    history: list[tuple[dict | None, Feedback | None]] = []
+    attempts: list[AttemptRecord] = []
+    final: PlanResult | None = None
+    status = "attempts_exhausted"
+    for k in range(options.max_attempts):
+        if options.time_budget is not None and k > 0 and time.perf_counter() - t_start > options.time_budget:
+            status = "time_budget_exhausted"
+            break
+        ctx = DecisionContext(attempt=k, max_attempts=options.max_attempts, knowledge=entries,
+                              history=tuple(history), feedback_enabled=options.feedback)
+        t0 = time.perf_counter()
+        proposal, error = _safe_propose(decider, scene, ctx)
+        t_decide = time.perf_counter() - t0
+        result = None
+        t_solve = 0.0
+        if proposal.plan is not None:
+            t1 = time.perf_counter()
+            try:
+                result = solve_plan(scene, proposal.plan, options.plan)
+            except ParkmindError as exc:
+                error = traceback.format_exc()
+                proposal = Proposal(plan=proposal.plan, error=f"solver set-up failed: {exc}", raw=proposal.raw,
+                                    calls=proposal.calls, notes=proposal.notes)
+            t_solve = time.perf_counter() - t1
+            final = result if result is not None else final
+        if result is not None and result.success:
+            attempts.append(AttemptRecord(k, proposal, result, None, None,
+                                          {"decide": t_decide, "solve": t_solve, "feedback": 0.0}, error))
+            status = "validated"
+            break
+        evidence = (evidence_from_result(k, result, scene) if result is not None
+                    else evidence_from_proposal(k, proposal))
+        t2 = time.perf_counter()
+        last = k == options.max_attempts - 1
+        feedback = None if (last or not options.feedback) else _safe_feedback(decider, scene, evidence, ctx)
+        t_fb = time.perf_counter() - t2
+        attempts.append(AttemptRecord(k, proposal, result, evidence, feedback,
+                                      {"decide": t_decide, "solve": t_solve, "feedback": t_fb}, error))
+        plan_dict = None if proposal.plan is None else plan_to_dict(proposal.plan, scene)
+        history.append((plan_dict, feedback))
+    total = time.perf_counter() - t_start
+    timing = {
+        "total": total,
+        "decide": sum(a.timing["decide"] for a in attempts),
+        "solve": sum(a.timing["solve"] for a in attempts),
+        "feedback": sum(a.timing["feedback"] for a in attempts),
+    }
+    return OnlineResult(status == "validated", status, decider.describe(), knowledge.version, tuple(attempts),
+                        final, timing)

@@ -1,0 +1,86 @@
+"""Result JSON files (``parkmind solve`` / ``plan`` output): write them, read them back.
+
+Results are written in the WORLD frame (the scene file's frame). Non-finite numbers become
+``null`` so the files are strict JSON. Reading a result back gives the plan and the trajectory in
+the scene's local frame, ready for :func:`parkmind.validation.validate` or a controller.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from parkmind.errors import SceneFormatError
+from parkmind.plan.schema import parse_plan
+from parkmind.plan.types import ManeuverPlan
+from parkmind.scene.scene import Scene
+from parkmind.trajectory import STATE_FIELDS, Trajectory
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _clean(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def dumps_result(data: dict) -> str:
+    """Strict JSON text of a result dict (NaN/inf -> null)."""
+    return json.dumps(_clean(data), indent=1, allow_nan=False)
+
+
+def write_result_json(data: dict, path: str | os.PathLike) -> Path:
+    """Write a result dict (e.g. ``PlanResult.to_dict(scene)``) to ``path``; parent dirs are created."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(dumps_result(data) + "\n", encoding="utf-8")
+    return path
+
+
+def read_result_json(path: str | os.PathLike) -> dict:
+    """Read a result file as a dict (SceneFormatError when it is not a parkmind result)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SceneFormatError("no such result file", source=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
+                               source=str(path)) from None
+    if not isinstance(data, dict):
+        raise SceneFormatError("a result file must hold a JSON object", source=str(path))
+    return data
+
+
+def result_plan_and_trajectory(data: dict, scene: Scene, *, source: str | None = None) -> tuple[ManeuverPlan, Trajectory]:
+    """The plan and the trajectory of a result dict, in ``scene``'s local frame."""
+    if "plan" not in data:
+        raise SceneFormatError("missing", source=source, field="plan")
+    plan = parse_plan(data["plan"], scene, source=source)
+    traj = data.get("trajectory")
+    if not isinstance(traj, dict):
+        raise SceneFormatError("missing (the planner produced no trajectory)", source=source, field="trajectory")
+    missing = [k for k in STATE_FIELDS if k not in traj]
+    if missing:
+        raise SceneFormatError(f"missing arrays {missing}", source=source, field="trajectory")
+    try:
+        arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in STATE_FIELDS}
+        arrays["segment"] = traj.get("segment")
+        trajectory = Trajectory.from_dict(arrays, origin=scene.origin)
+    except (TypeError, ValueError) as exc:
+        raise SceneFormatError(f"malformed arrays: {exc}", source=source, field="trajectory") from None
+    return plan, trajectory
