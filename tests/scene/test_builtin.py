@@ -189,8 +189,8 @@ def test_bay_reverse_parameters_move_the_geometry():
         scene = make_bay_reverse(bay_width=b, neighbour_offset=off)
         left, right = scene.obstacles[1], scene.obstacles[2]  # the cars next to the target bay
         assert left.distance(right) == pytest.approx(2 * b - 1.85 - 2 * off)
-        gap = min(left.distance(footprint(scene.vehicle, scene.goal)), right.distance(footprint(scene.vehicle, scene.goal)))
-        assert gap == pytest.approx(b - 1.85 - off)
+        fp = footprint(scene.vehicle, scene.goal)
+        assert left.distance(fp) == pytest.approx(right.distance(fp)) == pytest.approx(b - 1.85 - off)
 
 
 def test_parallel_slot_length_is_the_bumper_gap():

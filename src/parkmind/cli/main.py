@@ -86,3 +86,7 @@ from parkmind.cli.solve import solve_command, validate_command  # noqa: E402
 
 app.command("solve")(solve_command)
 app.command("validate")(validate_command)
+
+from parkmind.cli.plan import plan_command  # noqa: E402
+
+app.command("plan")(plan_command)

@@ -117,22 +117,34 @@ def sat_separation(corners: np.ndarray, vertices: np.ndarray) -> tuple[float, fl
     return best, best_phi
 
 
-def hyperplane_warm_start(corners: np.ndarray, pieces, margin: float):
+def hyperplane_warm_start(corners: np.ndarray, pieces, margin: float, prev_corners: np.ndarray | None = None):
     """Warm start ``(phi, b, slack)`` arrays ``(K, P)`` for knot corners ``(K, 4, 2)`` and
-    ``pieces[k][j]``, the ``P`` pieces assigned to knot ``k``.
+    ``pieces[k][j]``, the ``P`` pieces assigned to knot ``k``; with ``prev_corners`` (the previous
+    knots' corners, same shape) the hyperplane separates the convex hull of both footprints.
 
     The normal is the better of the SAT axis and the direction of the shortest line from the
-    piece to the footprint; ``b`` touches the piece; ``slack`` makes the rows feasible."""
+    piece to the footprint (hull); ``b`` touches the piece; ``slack`` makes the rows feasible."""
     k_count, p_count = len(pieces), len(pieces[0]) if len(pieces) else 0
     phi = np.zeros((k_count, p_count))
     b = np.zeros((k_count, p_count))
-    fps = shapely.polygons(corners)
+    if prev_corners is not None:
+        hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([corners, prev_corners], axis=1)))
+        hulls = shapely.set_precision(hulls, 0.0)
+        shapes = [np.asarray(shapely.get_coordinates(h))[:-1] if h.geom_type == "Polygon" else corners[k]
+                  for k, h in enumerate(hulls)]
+        shapes = [sh if shapely.is_ccw(shapely.linearrings(sh)) else sh[::-1] for sh in shapes]
+        fps = np.array([shapely.polygons(sh) for sh in shapes], dtype=object)
+        all_pts = np.concatenate([corners, prev_corners], axis=1)
+    else:
+        shapes = list(corners)
+        fps = shapely.polygons(corners)
+        all_pts = corners
     polys = np.array([[pc.polygon for pc in row] for row in pieces], dtype=object).reshape(k_count, p_count)
     lines = shapely.shortest_line(fps[:, None], polys)
     dist = shapely.length(lines)
     ends = shapely.get_coordinates(lines.ravel()).reshape(k_count, p_count, 2, 2)
     for k in range(k_count):
-        ck = corners[k]
+        ck = shapes[k]
         for j in range(p_count):
             verts = pieces[k][j].vertices
             sep, ang = sat_separation(ck, verts)
@@ -145,7 +157,7 @@ def hyperplane_warm_start(corners: np.ndarray, pieces, margin: float):
                     sep, ang = sep_line, ang_line
             phi[k, j] = ang
             b[k, j] = float(np.max(verts @ np.array([math.cos(ang), math.sin(ang)])))
-    proj = np.einsum("kcd,kjd->kjc", corners, _normals(phi)).min(axis=2)
+    proj = np.einsum("kcd,kjd->kjc", all_pts, _normals(phi)).min(axis=2)
     slack = np.maximum(0.0, margin + b - proj)
     return phi, b, slack
 

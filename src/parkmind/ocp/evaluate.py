@@ -211,8 +211,11 @@ def evaluate_iterate(scene, seg, sol: dict, margins, anchor_theta: float, option
         (f"direction ({seg.mode}) sign of v", -d * X[1:, 3], 0.0, "m/s", 1),
         ("acceleration |a|", np.abs(U[:, 0]), veh.max_accel, "m/s^2", 0),
         ("steering rate |omega_delta|", np.abs(U[:, 1]), veh.max_steer_rate, "rad/s", 0),
+        ("travel per interval |v| dt", np.abs(X[1:-1, 3]) * dt, options.max_step, "m", 1),
     ]
     for name, values, limit, unit, offset in checks:
+        if not len(values):
+            continue
         excess = values - limit
         k = int(np.argmax(excess))
         if excess[k] > tol * max(1.0, limit):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
@@ -33,6 +33,8 @@ N_BUCKETS = (15, 20, 25, 30, 35, 40, 50, 60, 70, 80, 100, 120)  # interval count
 PIECE_BUCKETS = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)  # padded pieces per knot
 VERTEX_BUCKETS = (3, 4, 6, 8, 12, 16, 24, 32, 64)  # padded vertices per piece
 DUMMY_OFFSET = 50.0  # [m] dummy pieces sit this far below the workspace
+MAX_STEP_CAP = 0.35  # [m] largest travel per interval whatever the budget allows
+HULL_BULGE_FACTOR = 1.1  # [-] the a b / (a + b) bound is ~8 % low (ends extend by step / 2; measured)
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,9 @@ class SegmentOptions:
     d_safe: float = D_SAFE  # [m] clearance required at every knot
     piece_margin: float = 1.5  # [m] a knot includes the pieces this close to a nearby guess footprint
     window_length: float = 1.0  # [m] "nearby": guess knots within this path length of the knot
-    step_length: float = 0.25  # [m] guess path length per interval when N is chosen
+    inter_knot_budget: float = 0.04  # [m] allowed conservatism of the hull rows between knots
+    max_step: float | None = None  # [m] largest travel per interval |v_t| dt; None: from the budget
+    step_length: float | None = None  # [m] guess length per interval when N is chosen; None: 0.8 max_step
     n_min: int = 15  # intervals, lower clamp
     n_max: int = 80  # intervals, upper clamp (first tries)
     n_max_retry: int = 120  # intervals, upper clamp of the "longer horizon" retry
@@ -85,6 +89,20 @@ class SegmentOptions:
     dynamics_tol: float = 1.0e-4  # largest dynamics defect
     bounds_tol: float = 1.0e-4  # relative excess over actuator limits
     check_substeps: int = 4  # sweep poses per interval in the checks
+
+    def resolved(self, vehicle) -> "SegmentOptions":
+        """These options with ``max_step`` and ``step_length`` filled in for ``vehicle``.
+
+        Between knots t-1 and t one hyperplane clears both footprints, i.e. their convex hull.
+        On the inner side of a turn the hull exceeds the swept footprint by at most
+        ``k * kappa_max * step`` with ``k = a b / (a + b)`` (``a``, ``b`` the rear and front
+        overhang of the body from the rear axle, where the inner side is nearest the turning
+        centre); ``max_step`` keeps that within ``inter_knot_budget`` (docs/ocp.md)."""
+        a, b = vehicle.rear_overhang, vehicle.length - vehicle.rear_overhang
+        k = HULL_BULGE_FACTOR * a * b / (a + b) * vehicle.max_curvature
+        max_step = self.max_step if self.max_step is not None else min(MAX_STEP_CAP, self.inter_knot_budget / k if k > 0 else MAX_STEP_CAP)
+        step_length = self.step_length if self.step_length is not None else 0.8 * max_step
+        return replace(self, max_step=float(max_step), step_length=float(step_length))
 
     def __post_init__(self) -> None:
         if self.d_safe < 0.0:
@@ -207,11 +225,13 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     polys = np.array([pieces_all[i].polygon for i in used], dtype=object)
     c0 = float(np.min(shapely.distance(footprint(veh, x_init[:3]), polys))) if len(used) else np.inf
     margins = np.minimum(options.d_safe, max(c0, 0.0) + np.arange(1, N + 1) * options.margin_ramp)
+    prev_margins = np.concatenate([[min(options.d_safe, max(c0, 0.0))], margins[:-1]])  # knots 0..N-1
     # -- warm start
-    phi0, b0, s0 = hyperplane_warm_start(footprint_corners(veh, X0[1:, :3]), slots, options.d_safe)
+    corners = footprint_corners(veh, X0[:, :3])
+    phi0, b0, s0 = hyperplane_warm_start(corners[1:], slots, options.d_safe, prev_corners=corners[:-1])
     p = lay.join_p(
         veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
-        options.weights.vector(), margins, vertices, phi0, b0,
+        options.weights.vector(), margins, prev_margins, vertices, phi0, b0,
     )
     # -- bounds
     inf = np.inf
@@ -231,9 +251,12 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     lbx = lay.join_w(Xlo, Ulo, t_lo, -infs, -infs, zeros)
     ubx = lay.join_w(Xhi, -Ulo, t_hi, infs, infs, infs)
     w0 = np.clip(lay.join_w(X0, U0, start.T, phi0, b0, s0), lbx, ubx)
-    n_sep = N * P * lay.rows_per_pair
-    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), [-inf]])
-    ubg = np.concatenate([np.zeros(lay.n_g_dyn), np.full(n_sep, inf), [inf if seg.is_final else seg.radius**2]])
+    n_sep, n_step = lay.n_g_sep, N - 1
+    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -options.max_step), [-inf]])
+    ubg = np.concatenate([
+        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, options.max_step),
+        [inf if seg.is_final else seg.radius**2],
+    ])
     # -- solve
     t0 = time.perf_counter()
     out = nlp.solver(x0=w0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
@@ -301,6 +324,7 @@ def solve_segment(
     ``solve_time`` and ``iterations`` are summed over all tries.
     """
     x_init = _check_inputs(scene, x_init, seg)
+    options = options.resolved(scene.vehicle)
     cands = path_candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
     blocked = blocked_terminal_region(scene, seg)
     if blocked:

@@ -14,8 +14,10 @@ dummy triangles, and pieces with fewer than ``V`` vertices repeat their centroid
 interior point, so its rows are never active).
 
 Constraint rows ``g`` (in this order): dynamics defects ``(N, 5) == 0``; separation rows
-``(N, P, 4 + V) >= 0`` (:func:`parkmind.ocp.collision.separation_rows`); terminal disc
-``|p_T - p_i|^2 <= r_i^2``. The terminal heading window, ``v_T = 0``, the final-goal equality,
+``(N, P, 8 + V) >= 0`` (:func:`parkmind.ocp.collision.separation_rows`: the corners of knot
+``t`` and of knot ``t - 1`` against the same hyperplane, then the piece vertices); then
+``v_t dt`` for knots 1..N-1 (travel per interval, ``|.| <= max_step``: bounds the motion between
+knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window, ``v_T = 0``, the final-goal equality,
 the mode sign of ``v`` and the actuator limits are variable bounds.
 """
 
@@ -94,12 +96,15 @@ class Layout:
         return np.concatenate([np.ravel(X), np.ravel(U), [float(T)], np.ravel(PHI), np.ravel(B), np.ravel(S)])
 
     # parameters: wheelbase, body corners (4x2), anchor (3), w_pos, w_theta, weights,
-    # margins (N), piece vertices per knot (N, P, V, 2), plane references PHI0, B0 (N, P)
+    # margins of knots 1..N and of the previous knots 0..N-1 (N each), piece vertices per knot
+    # (N, P, V, 2), plane references PHI0, B0 (N, P)
     @property
     def n_p(self) -> int:
-        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + self.N + self.N * self.P * self.V * 2 + 2 * self.N * self.P
+        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + 2 * self.N + self.N * self.P * self.V * 2 + 2 * self.N * self.P
 
-    def join_p(self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, vertices, phi0, b0) -> np.ndarray:
+    def join_p(
+        self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, prev_margins, vertices, phi0, b0
+    ) -> np.ndarray:
         return np.concatenate(
             [
                 [float(wheelbase)],
@@ -108,6 +113,7 @@ class Layout:
                 [float(w_pos), float(w_theta)],
                 np.asarray(weights, dtype=float),
                 np.asarray(margins, dtype=float),
+                np.asarray(prev_margins, dtype=float),
                 np.asarray(vertices, dtype=float).ravel(),
                 np.ravel(phi0),
                 np.ravel(b0),
@@ -121,11 +127,15 @@ class Layout:
 
     @property
     def rows_per_pair(self) -> int:
-        return 4 + self.V
+        return 8 + self.V
+
+    @property
+    def n_g_sep(self) -> int:
+        return self.N * self.P * self.rows_per_pair
 
     @property
     def n_g(self) -> int:
-        return self.n_g_dyn + self.N * self.P * self.rows_per_pair + 1
+        return self.n_g_dyn + self.n_g_sep + (self.N - 1) + 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,6 +178,8 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     o += len(WEIGHT_NAMES)
     margins = p[o : o + N]
     o += N
+    prev_margins = p[o : o + N]
+    o += N
     nv = N * P * V
     verts = ca.reshape(p[o : o + nv * 2], 2, nv)  # column (t*P + j)*V + m = vertex m, slot j, knot t+1
     o += nv * 2
@@ -181,7 +193,7 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     g_dyn = [ca.vec(X[:, 1:] - x_next)]  # column t = interval t
     weights_stage = ca.vertcat(wt["w_a"], wt["w_steer_rate"], wt["w_delta"], wt["w_v"])
     stage = dt * ca.sum2(stage_fn.map(N)(X[:, :N], U, weights_stage))
-    rows = sep_fn.map(N)(X[:, 1:], PHI, B, S, margins.T, verts, cb)  # (P * (4 + V), N)
+    rows = sep_fn.map(N)(X[:, 1:], X[:, :N], PHI, B, S, margins.T, prev_margins.T, verts, cb)  # (P*(8+V), N)
     g_sep = [ca.vec(rows)]
     slack_cost = wt["w_slack"] * ca.sum1(ca.vec(S)) + wt["w_slack2"] * ca.sumsqr(S)
     plane_cost = wt["w_plane"] * (ca.sumsqr(PHI - PHI0) + ca.sumsqr(B - B0))
@@ -190,8 +202,9 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     terminal = w_pos * ((xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2) + w_theta * dtheta**2
     terminal += wt["w_stop"] * xT[3] ** 2
     f = stage + wt["w_time"] * T + slack_cost + plane_cost + terminal
+    g_step = (X[3, 1:N] * dt).T  # travel per interval of knots 1..N-1, bounded by +-max_step
     g_term = (xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2
-    g = ca.vertcat(*g_dyn, *g_sep, g_term)
+    g = ca.vertcat(*g_dyn, *g_sep, g_step, g_term)
     assert g.shape[0] == layout.n_g
     return {"x": w, "p": p, "f": f, "g": g}
 
@@ -204,13 +217,20 @@ def _knot_functions(P: int, V: int, integrator: str, substeps: int):
     wst = ca.SX.sym("w", 4)
     stage_fn = ca.Function("stage", [x, u, wst], [wst[0] * u[0] ** 2 + wst[1] * u[1] ** 2 + wst[2] * x[4] ** 2 + wst[3] * x[3] ** 2])
     phi, b, sl = ca.SX.sym("phi", P), ca.SX.sym("b", P), ca.SX.sym("s", P)
-    margin, verts, cb = ca.SX.sym("margin"), ca.SX.sym("verts", 2, P * V), ca.SX.sym("cb", 2, 4)
-    corners = footprint_corner_expr(x, [(cb[0, k], cb[1, k]) for k in range(4)])
+    x_prev, margin, margin_prev = ca.SX.sym("x_prev", NX), ca.SX.sym("margin"), ca.SX.sym("margin_prev")
+    verts, cb = ca.SX.sym("verts", 2, P * V), ca.SX.sym("cb", 2, 4)
+    body = [(cb[0, k], cb[1, k]) for k in range(4)]
+    corners, corners_prev = footprint_corner_expr(x, body), footprint_corner_expr(x_prev, body)
     rows = []
     for j in range(P):
         vj = [(verts[0, j * V + m], verts[1, j * V + m]) for m in range(V)]
-        rows.extend(separation_rows(corners, phi[j], b[j], sl[j], margin, vj))
-    sep_fn = ca.Function("separation", [x, phi, b, sl, margin, verts, cb], [ca.vertcat(*rows)])
+        rows.extend(separation_rows(corners, phi[j], b[j], sl[j], margin, []))
+        # the same hyperplane also clears the previous knot's footprint: it then separates their
+        # convex hull, which contains the swept footprint of the interval up to the arc sagitta
+        rows.extend(separation_rows(corners_prev, phi[j], b[j], sl[j], margin_prev, vj))
+    sep_fn = ca.Function(
+        "separation", [x, x_prev, phi, b, sl, margin, margin_prev, verts, cb], [ca.vertcat(*rows)]
+    )
     return step_fn, stage_fn, sep_fn
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -142,7 +143,7 @@ class Scene:
             goal=parse_pose(goal, field="goal", source=source, origin=origin),
             vehicle=vehicle,
             family=family,
-            params=dict(params or {}),
+            params=MappingProxyType(dict(params or {})),
             origin=origin,
             description=description,
             source=source,

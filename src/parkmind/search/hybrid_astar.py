@@ -82,6 +82,8 @@ class _Search:
         self.rs = OmplReedsShepp(self.radius)
         self.start_clear, self.goal_clear = start_clear, goal_clear
         self.r_goal = min(opt.safety_margin, goal_clear)
+        # every swept pose the sweep rule accepts keeps at least this clearance (start/goal may be closer)
+        self.r_floor = min(opt.safety_margin, start_clear, goal_clear)
         self.root_slack = start_clear - min(opt.safety_margin, start_clear)
         # node storage (parallel lists)
         self.pose: list[np.ndarray] = []
@@ -114,8 +116,8 @@ class _Search:
             coarse = sample_pieces(start, pieces, SHOT_STRIDE * opt.collision_step).poses[1:]
             idx = self.checker.in_box(*coarse[:, :2].min(axis=0) - SHOT_STRIDE * opt.collision_step,
                                       *coarse[:, :2].max(axis=0) + SHOT_STRIDE * opt.collision_step)
-            if np.any(self.checker.lower_bounds(coarse[:-1], idx) < opt.safety_margin):
-                continue  # cheap rejection on coarse samples
+            if np.any(self.checker.lower_bounds(coarse, idx) < self.r_floor):
+                continue  # cheap rejection on coarse samples (none of them can be accepted later)
             samp = sample_pieces(start, pieces, opt.collision_step)
             poses = samp.poses[1:]
             lb = self.checker.lower_bounds(poses, idx)

@@ -35,10 +35,10 @@ class HybridAStarOptions:
     gear_change_penalty: float = 3.0  # [m] per change of gear
     steer_penalty: float = 0.2  # [m/m] per metre at full steering
     steer_change_penalty: float = 0.5  # [m] per full-range steering change between primitives
-    heuristic_weight: float = 1.5  # [-] f = g + w * max(Reeds-Shepp, holonomic)
+    heuristic_weight: float = 3.0  # [-] f = g + w * max(Reeds-Shepp, holonomic) (weighted A*: speed over optimality)
     analytic_interval: int = 5  # [-] Reeds-Shepp shot at least every this many expansions ...
     analytic_scale: float = 2.0  # [m] ... and every ceil(h_RS / analytic_scale) expansions when closer
-    analytic_candidates: int = 4  # [-] shortest Reeds-Shepp words tried per analytic expansion
+    analytic_candidates: int = 2  # [-] shortest Reeds-Shepp words tried per analytic expansion
     safety_margin: float = 0.02  # [m] clearance kept between the swept footprint and the scene
     collision_step: float = 0.1  # [m] reference-point spacing of the collision samples
     time_budget: float = 10.0  # [s] wall-clock budget of the search

@@ -48,7 +48,10 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     "bay-reverse-02": ("bay-reverse", {"aisle_width": 6.5, "bay_width": 2.75}),
     "bay-reverse-03": ("bay-reverse", {"aisle_width": 5.5, "bay_width": 2.50, "neighbour_offset": 0.10}),
     "bay-reverse-04": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.50, "neighbour_offset": 0.20}),
-    "bay-reverse-05": ("bay-reverse", {"aisle_width": 5.0, "bay_width": 2.45, "neighbour_offset": 0.20, "start_x": 0.0}),
+    "bay-reverse-05": (
+        "bay-reverse",
+        {"aisle_width": 5.0, "bay_width": 2.45, "neighbour_offset": 0.20, "start_x": 0.0},
+    ),
     # parallel: slot 6.25-6.50 m (1.39-1.44 x 4.50 m), street 5.0-6.5 m
     "parallel-01": ("parallel", {"slot_length": 6.50, "street_width": 6.5}),
     "parallel-02": ("parallel", {"slot_length": 6.40, "street_width": 6.0}),
@@ -71,7 +74,10 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     "dead-end-01": ("dead-end", {"corridor_width": 5.5, "pocket_width": 3.4}),
     "dead-end-02": ("dead-end", {"corridor_width": 5.0, "pocket_width": 3.2}),
     "dead-end-03": ("dead-end", {"corridor_width": 4.8, "pocket_width": 3.0, "pocket_offset": 5.5}),
-    "dead-end-04": ("dead-end", {"corridor_width": 5.0, "pocket_width": 2.8, "pocket_depth": 4.8, "pocket_offset": 4.5}),
+    "dead-end-04": (
+        "dead-end",
+        {"corridor_width": 5.0, "pocket_width": 2.8, "pocket_depth": 4.8, "pocket_offset": 4.5},
+    ),
     "dead-end-05": ("dead-end", {"corridor_width": 5.2, "pocket_width": 3.4, "pocket_depth": 2.0, "end_length": 12.0}),
     # aisle-exit: hall 5.0-6.5 m, lane 2.5-2.75 m, gap 2.6-3.5 m
     "aisle-exit-01": ("aisle-exit", {"aisle_width": 6.5, "lane_width": 2.75, "gap_width": 3.5}),

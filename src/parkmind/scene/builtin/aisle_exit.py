@@ -2,7 +2,9 @@
 
 The car-scale version of the paper's real-robot task (Sec. IV-C). Frame: a connecting hall
 ``0 <= x <= 22``, ``0 <= y <= aisle_width``; the start lane opens upwards from the hall's top
-wall at ``3 <= x <= 3 + lane_width`` and is ``lane_length`` deep. An L-shaped partition
+wall at ``3 <= x <= 3 + lane_width`` and is ``lane_length`` deep, its mouth widened by
+45-degree chamfers with legs of ``mouth_chamfer`` (with a square mouth a hall under ~6 m leaves
+the nose-in sedan no room to turn: the lane holds its nose straight). An L-shaped partition
 (0.20 m thick) hangs from the top wall at ``x = 11``, down to ``y = gap_width`` above the floor
 wall, with a foot of ``foot_length`` pointing +x along its lower end: the passage below it is
 ``gap_width`` wide. W = hall + lane (nonconvex); the partition is the obstacle (nonconvex).

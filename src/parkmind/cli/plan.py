@@ -1,0 +1,68 @@
+"""``parkmind plan``: the online loop end to end (decide → ground → OCPs → validate → feedback).
+
+Exit codes: 0 planned and validated, 1 not, 2 bad input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from parkmind.decision.online import OnlineOptions, run_online
+from parkmind.decision.registry import make_decider
+from parkmind.io import load_scene, write_result_json
+from parkmind.knowledge import EMPTY
+from parkmind.ocp.grounding import GroundingParams
+from parkmind.ocp.sequential import PlanOptions
+
+EXIT_OK, EXIT_FAILED = 0, 1
+
+
+def plan_command(
+    scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
+    planner: str = typer.Option("se-llm-ocp", "--planner", help="Planner (se-llm-ocp; baselines come with issue 5)."),
+    decider: str = typer.Option("geometric", "--decider", help="geometric (embedded), openai, or replay."),
+    base_url: Optional[str] = typer.Option(None, "--base-url", help="OpenAI-compatible server, e.g. http://localhost:11434/v1"),
+    model: Optional[str] = typer.Option(None, "--model", help="Model name on that server."),
+    image: bool = typer.Option(True, "--image/--no-image", help="Attach the scene picture to the decision prompt."),
+    attempts: int = typer.Option(3, "--attempts", min=1, help="Attempt budget (the paper uses 3)."),
+    feedback: bool = typer.Option(True, "--feedback/--no-feedback", help="Failure feedback between attempts."),
+    soft_constraints: bool = typer.Option(True, "--soft-constraints/--no-soft-constraints",
+                                          help="Adaptive terminal regions (Algorithm 1), or every endpoint a task goal."),
+    kb: Optional[Path] = typer.Option(None, "--kb", help="Knowledge base JSON (default: empty)."),
+    record: Optional[Path] = typer.Option(None, "--record", help="Write the LLM transcript (JSONL) here."),
+    transcript: Optional[Path] = typer.Option(None, "--transcript", help="Transcript to replay (--decider replay)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
+    png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
+) -> None:
+    """Plan SCENE end to end with a decider and the OCP layer (exit 0 validated, 1 not)."""
+    from parkmind.errors import ConfigError
+
+    if planner != "se-llm-ocp":
+        raise ConfigError(f"unknown planner {planner!r}; available: se-llm-ocp")
+    sc = load_scene(scene)
+    knowledge = EMPTY
+    if kb is not None:
+        from parkmind.knowledge.store import load_knowledge
+
+        knowledge = load_knowledge(kb)
+    dec = make_decider(decider, base_url=base_url, model=model, image=image, record=record, transcript=transcript)
+    options = OnlineOptions(max_attempts=attempts, feedback=feedback,
+                            plan=PlanOptions(grounding=GroundingParams(soft_constraints=soft_constraints)))
+    result = run_online(sc, dec, options, knowledge)
+    for a in result.attempts:
+        res = a.result
+        what = res.message if res is not None else a.proposal.error
+        typer.echo(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}")
+    typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {dec.name} in "
+               f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
+    if out is not None:
+        typer.echo(f"wrote {write_result_json(result.to_dict(sc), out)}")
+    if png is not None and result.final is not None and result.final.trajectory is not None:
+        from parkmind.viz import render_trajectory
+
+        render_trajectory(sc, result.final.trajectory, anchors=[g.anchor for g in result.final.grounded], path=png)
+        typer.echo(f"wrote {png}")
+    raise typer.Exit(EXIT_OK if result.success else EXIT_FAILED)

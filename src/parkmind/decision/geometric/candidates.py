@@ -1,0 +1,287 @@
+"""Staging-pose candidates: where a segment may end.
+
+Three sources, all cheap geometry on the scene:
+
+* **goal side** (pre-goal poses): the vehicle model driven *out of the goal* (time reversal). For a
+  final reverse entry the car drives forward out of the goal along a straight then an arc of the
+  bicycle model (``rollout_straights`` x ``rollout_curvatures`` x both turning directions), until
+  its footprint would come within ``edge_margin`` of the environment, the heading change reaches
+  ``rollout_max_turn`` or the length ``rollout_max_length``; the poses along it (every
+  ``rollout_keep_every`` of heading change, and the last free one backed off) reach the goal in
+  one gear by construction. Where the goal is confined (a parallel slot, a dead end) single
+  rollouts stay short, so a small back-and-forth tree continues from the most open poses
+  (``swing_depth`` levels of full-lock / half-lock / straight moves in alternating gears,
+  ``swing_beam`` nodes per level): the unparking maneuver, read backwards.
+* **start side**: the same rollouts out of the start, in both gears (leaving a lane, pulling
+  forward).
+* **open area** (reorientation poses): footprint centres on a ``open_spacing`` grid where the
+  free-space distance field is large, ``open_headings`` headings each (plus the start and goal
+  headings), kept when the footprint clearance is at least ``anchor_margin``, most open first and
+  spread out (``open_max``). This is where major heading changes belong.
+
+Every candidate keeps an approximate footprint clearance (the ranking's rho) and a short
+description used in rationales. Nothing here connects candidates; see :mod:`.planner`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from parkmind.decision.geometric.options import GeometricOptions
+from parkmind.decision.geometric.reach import FreeSpace
+from parkmind.scene.pose import wrap_angle
+from parkmind.scene.scene import Scene
+
+BACKOFF = 0.40  # [m] a "drive until blocked" pose is taken this far before the blocking point
+SWING_BACKOFF = 0.25  # [-] back-and-forth moves back off this fraction of their length (at most BACKOFF)
+DEDUP_POSITION = 0.30  # [m] candidates closer than this ...
+DEDUP_HEADING = math.radians(8.0)  # [rad] ... and with headings closer than this are merged
+OPEN_DEDUP_POSITION = 1.0  # [m] open-area poses: spread at least this far apart ...
+OPEN_DEDUP_HEADING = math.radians(25.0)  # [rad] ... or differ by this much in heading
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A staging-pose candidate (local frame)."""
+
+    pose: tuple[float, float, float]  # (x [m], y [m], theta [rad])
+    source: str  # "goal", "start", "open", "shifted"
+    clearance: float  # [m] approximate footprint clearance (SDF)
+    openness: float  # [m] free-space distance at the footprint centre
+    depth: int = 0  # rollout moves from the root (0 for open-area poses)
+    root_gear: int = 0  # gear of the first move out of the root (time-forward for the start side)
+    note: str = ""  # how it was made, in words
+
+    @property
+    def array(self) -> np.ndarray:
+        return np.asarray(self.pose, dtype=float)
+
+
+def arc_poses(pose, direction: int, kappa: float, length: float, step: float) -> np.ndarray:
+    """Exact rear-axle poses ``(M, 3)`` along a constant-curvature move of ``length`` [m] in
+    ``direction`` (+1/-1), curvature ``kappa`` [1/m] (per metre of *forward* travel), sampled at
+    most ``step`` apart, the start pose included."""
+    x, y, th = (float(v) for v in pose)
+    n = max(1, int(math.ceil(length / step)))
+    s = direction * length * np.arange(0, n + 1) / n
+    if abs(kappa) < 1e-12:
+        return np.column_stack([x + s * math.cos(th), y + s * math.sin(th), np.full(n + 1, th)])
+    ths = th + kappa * s
+    return np.column_stack([x + (np.sin(ths) - math.sin(th)) / kappa, y - (np.cos(ths) - math.cos(th)) / kappa, ths])
+
+
+def _free_prefix(free: FreeSpace, poses: np.ndarray, margin: float, relief: float) -> int:
+    """Number of leading poses that pass the margin test (the first ``relief`` metres only need
+    C_free: the root itself may be tight)."""
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
+    ok = np.empty(len(poses), dtype=bool)
+    near = s <= relief
+    if np.any(near):
+        ok[near] = free.free(poses[near], 0.0)
+    if np.any(~near):
+        ok[~near] = free.free(poses[~near], margin)
+    bad = np.flatnonzero(~ok)
+    return int(bad[0]) if len(bad) else len(poses)
+
+
+class CandidateBuilder:
+    """Builds the candidate set of one scene (see the module docstring)."""
+
+    def __init__(self, scene: Scene, free: FreeSpace, options: GeometricOptions):
+        self.scene = scene
+        self.free = free
+        self.o = options
+        self.kmax = scene.vehicle.max_curvature
+
+    # -- rollouts ----------------------------------------------------------------------------------
+    def _rollout(self, root: np.ndarray, direction: int, straight: float, kappa: float, relief: float):
+        """Poses kept along one straight-then-arc rollout, each with its description."""
+        o = self.o
+        out = []
+        if straight > 0.0:
+            line = arc_poses(root, direction, 0.0, straight, o.rollout_step)
+            n = _free_prefix(self.free, line, o.edge_margin, relief)
+            if n < len(line):
+                return out  # the straight itself is blocked; a shorter straight covers this
+            base = line[-1]
+        else:
+            base = root
+        if kappa == 0.0:
+            length = o.rollout_max_length - straight
+            turn_len = length
+        else:
+            turn_len = min(o.rollout_max_length - straight, o.rollout_max_turn / abs(kappa))
+        if turn_len <= o.rollout_step:
+            return out
+        full = arc_poses(base, direction, kappa, turn_len, o.rollout_step)
+        n = _free_prefix(self.free, full, o.edge_margin, max(relief - straight, 0.0))
+        if n <= 1:
+            return out
+        arc = full[:n]
+        s = np.arange(n) * (turn_len / (len(full) - 1))  # [m] travelled along the arc
+        if kappa == 0.0:
+            keep = [i for i in range(1, n) if s[i] >= 1.0 and abs(s[i] - round(s[i])) < 0.5 * o.rollout_step]
+        else:
+            dth = np.abs(arc[:, 2] - arc[0, 2])
+            marks = np.arange(o.rollout_keep_every, dth[-1] + 1e-9, o.rollout_keep_every)
+            keep = sorted({int(i) for i in np.searchsorted(dth, marks) if i < n})
+        if n < len(full):  # blocked: keep the pose BACKOFF before the blocking point
+            back = int(round(BACKOFF / o.rollout_step))
+            if n - 1 - back > 0:
+                keep.append(n - 1 - back)
+            keep = [i for i in keep if i <= n - 1 - back]
+        else:
+            keep.append(n - 1)
+        side = "left" if kappa * direction > 0 else "right"
+        for i in sorted(set(keep)):
+            if i <= 0:
+                continue
+            turn = math.degrees(abs(arc[i, 2] - arc[0, 2]))
+            gear = "forward" if direction > 0 else "reverse"
+            if kappa == 0.0:
+                note = f"{gear} {straight + s[i]:.1f} m straight"
+            else:
+                lock = "full lock" if abs(kappa) >= 0.99 * self.kmax else f"{abs(kappa) / self.kmax:.0%} lock"
+                note = (f"{gear} {straight:.1f} m straight, then {turn:.0f} deg {side} at {lock}" if straight > 0
+                        else f"{gear} {turn:.0f} deg {side} at {lock}")
+            out.append((arc[i].copy(), note))
+        return out
+
+    def _swing(self, root: np.ndarray, direction: int, kappa: float, relief: float):
+        """One "drive until blocked" move (full/partial lock or straight) for the back-and-forth tree."""
+        o = self.o
+        length = o.rollout_max_length if kappa == 0.0 else min(o.rollout_max_length, o.rollout_max_turn / abs(kappa))
+        arc = arc_poses(root, direction, kappa, length, o.swing_step)
+        n = _free_prefix(self.free, arc, o.swing_margin, relief)
+        travelled = (n - 1) * length / (len(arc) - 1)
+        back = int(round(min(BACKOFF, SWING_BACKOFF * travelled) / o.swing_step)) if n < len(arc) else 0
+        i = n - 1 - back
+        if i <= 0:
+            return None
+        gear = "forward" if direction > 0 else "reverse"
+        side = "straight" if kappa == 0.0 else ("left" if kappa * direction > 0 else "right")
+        travelled = i * length / (len(arc) - 1)
+        return arc[i].copy(), f"{gear} {travelled:.1f} m {side}"
+
+    def tree(self, root, source: str, gears=(1, -1), depth: int = 1) -> list[Candidate]:
+        """Rollouts out of ``root`` in ``gears`` (first move), then ``depth - 1`` back-and-forth
+        levels from the most open poses."""
+        o = self.o
+        root = np.asarray(root, dtype=float)
+        relief = 1.0 + o.edge_margin * 10.0  # [m] the root may be tight: leave it first
+        out: list[Candidate] = []
+        kappas = [0.0] + [sgn * f * self.kmax for f in o.rollout_curvatures for sgn in (1.0, -1.0)]
+        for gear in gears:
+            for straight in o.rollout_straights:
+                for kappa in kappas:
+                    if kappa == 0.0 and straight > 0.0:
+                        continue
+                    for pose, note in self._rollout(root, gear, straight, kappa, relief):
+                        out.append(self.make(pose, source, 1, gear, note))
+        frontier = [c for c in out]
+        swing_kappas = [self.kmax, -self.kmax, 0.5 * self.kmax, -0.5 * self.kmax, 0.0]
+        for level in range(2, depth + 1):
+            # most open poses of the last level, spread out, continue in the opposite gear
+            frontier = _spread(sorted(frontier, key=lambda c: (-round(c.openness, 2), c.depth)), o.swing_beam, 0.3)
+            nxt: list[Candidate] = []
+            for c in frontier:
+                last_gear = c.root_gear if level == 2 else _last_gear(c)
+                gear = -last_gear
+                for kappa in swing_kappas:
+                    res = self._swing(c.array, gear, kappa, 0.0)
+                    if res is None:
+                        continue
+                    pose, note = res
+                    cand = self.make(pose, source, level, c.root_gear, f"{c.note}; {note}")
+                    nxt.append(cand)
+            out.extend(nxt)
+            frontier = nxt
+        return [c for c in out if c.clearance >= (o.anchor_margin if c.depth == 1 else o.swing_margin)]
+
+    def make(self, pose, source: str, depth: int = 0, gear: int = 0, note: str = "") -> Candidate:
+        """A candidate at ``pose`` with its clearance and openness measured."""
+        clear = float(self.free.clearance(pose[None])[0])
+        center = pose[:2] + self.scene.vehicle.center_offset * np.array([math.cos(pose[2]), math.sin(pose[2])])
+        openness = float(self.free.openness(center))
+        return Candidate((float(pose[0]), float(pose[1]), float(wrap_angle(pose[2]))), source, clear, openness,
+                         depth, gear, note)
+
+    # -- open area -----------------------------------------------------------------------------------
+    def open_area(self) -> list[Candidate]:
+        """Reorientation poses in the most open part of the free space (see the module docstring)."""
+        o = self.o
+        veh = self.scene.vehicle
+        x0, y0, x1, y1 = self.scene.bounds
+        xs = np.arange(x0 + 0.5 * o.open_spacing, x1, o.open_spacing)
+        ys = np.arange(y0 + 0.5 * o.open_spacing, y1, o.open_spacing)
+        gx, gy = np.meshgrid(xs, ys)
+        centers = np.column_stack([gx.ravel(), gy.ravel()])
+        if len(centers) == 0:
+            return []
+        centers = centers[self.free.openness(centers) >= veh.half_width + o.anchor_margin]
+        heads = list(np.linspace(-math.pi, math.pi, o.open_headings, endpoint=False))
+        for th in (self.scene.start.theta, self.scene.goal.theta):
+            heads += [wrap_angle(th), wrap_angle(th + math.pi)]
+        heads = np.array(heads)
+        if len(centers) == 0:
+            return []
+        cc = np.repeat(centers, len(heads), axis=0)
+        hh = np.tile(heads, len(centers))
+        poses = np.column_stack([cc[:, 0] - veh.center_offset * np.cos(hh), cc[:, 1] - veh.center_offset * np.sin(hh), hh])
+        ok = self.free.free(poses, o.anchor_margin)
+        poses, cc = poses[ok], cc[ok]
+        if len(poses) == 0:
+            return []
+        clear = self.free.clearance(poses)
+        openness = self.free.openness(cc)
+        order = np.lexsort((np.arange(len(poses)), -np.round(clear, 2)))
+        kept: list[int] = []
+        kp = np.empty((0, 3))
+        for i in order:
+            if len(kept) >= o.open_max:
+                break
+            if len(kept):
+                dpos = np.hypot(kp[:, 0] - poses[i, 0], kp[:, 1] - poses[i, 1])
+                dth = np.abs(wrap_angle(kp[:, 2] - poses[i, 2]))
+                if np.any((dpos < OPEN_DEDUP_POSITION) & (dth < OPEN_DEDUP_HEADING)):
+                    continue
+            kept.append(int(i))
+            kp = np.vstack([kp, poses[i]])
+        return [Candidate(tuple(float(v) for v in poses[i]), "open", float(clear[i]), float(openness[i]), 0, 0,
+                          f"open area, {openness[i]:.1f} m from the nearest obstacle or wall") for i in kept]
+
+
+def _last_gear(c: Candidate) -> int:
+    last = c.note.rsplit(";", 1)[-1].strip()
+    return 1 if last.startswith("forward") else -1
+
+
+def _spread(cands: list[Candidate], count: int, min_distance: float) -> list[Candidate]:
+    out: list[Candidate] = []
+    for c in cands:
+        if len(out) >= count:
+            break
+        if all(math.hypot(c.pose[0] - d.pose[0], c.pose[1] - d.pose[1]) >= min_distance
+               or abs(wrap_angle(c.pose[2] - d.pose[2])) >= OPEN_DEDUP_HEADING for d in out):
+            out.append(c)
+    return out
+
+
+def deduplicate(cands: list[Candidate]) -> list[Candidate]:
+    """Drop candidates within :data:`DEDUP_POSITION` and :data:`DEDUP_HEADING` of an earlier one."""
+    out: list[Candidate] = []
+    if not cands:
+        return out
+    arr = np.array([c.pose for c in cands])
+    taken = np.zeros(len(cands), dtype=bool)
+    for i, c in enumerate(cands):
+        if taken[i]:
+            continue
+        out.append(c)
+        d = np.hypot(arr[:, 0] - arr[i, 0], arr[:, 1] - arr[i, 1])
+        h = np.abs(wrap_angle(arr[:, 2] - arr[i, 2]))
+        taken |= (d < DEDUP_POSITION) & (h < DEDUP_HEADING)
+    return out

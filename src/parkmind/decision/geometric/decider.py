@@ -1,0 +1,171 @@
+"""``GeometricDecider``: the embedded, deterministic maneuver decider (no network).
+
+One proposal:
+
+1. per scene, once (cached): the free-space model (:class:`~.reach.FreeSpace`), the staging-pose
+   candidates (:mod:`.candidates`), the search graph and its edge cache;
+2. per call: the knowledge rules (:mod:`.knowledge`) and the revision from the earlier attempts
+   (:mod:`.revise`: bans, hot spots, shifted anchors, mode penalties);
+3. the search (:mod:`.planner`) for the cheapest plan under both; if the strict search (every
+   single-gear guess clear by ``edge_margin``) finds nothing, a relaxed one (margin
+   ``relaxed_margin``, colliding guesses allowed at a price) proposes the least-bad plan;
+4. a rationale per segment (:mod:`.explain`).
+
+``feedback`` writes the maneuver-level diagnosis of a failed attempt in words. The decider
+never raises on a scene it cannot plan: the proposal then has ``plan=None`` and an ``error``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
+from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
+from parkmind.decision.geometric.explain import diagnosis, segment_rationales
+from parkmind.decision.geometric.heuristic import GoalDistance
+from parkmind.decision.geometric.knowledge import read_rules
+from parkmind.decision.geometric.options import GeometricOptions
+from parkmind.decision.geometric.planner import GOAL, CandidatePlan, EdgeCache, Graph, Planner
+from parkmind.decision.geometric.reach import Connector, FreeSpace
+from parkmind.decision.geometric.revise import Reviser
+from parkmind.errors import ConfigError, ParkmindError
+from parkmind.plan.types import ManeuverPlan, PlanSegment
+from parkmind.scene.pose import Pose
+from parkmind.scene.scene import Scene
+
+
+@dataclass
+class SceneModel:
+    """Everything the decider precomputes for one scene."""
+
+    free: FreeSpace
+    builder: CandidateBuilder
+    connector: Connector
+    graph: Graph
+    cache: EdgeCache
+    side_axis: np.ndarray  # unit vector: "beyond the goal" seen from the start
+    counts: dict[str, int]
+    build_time: float  # [s]
+
+
+class GeometricDecider(Decider):
+    """Staging poses from the scene geometry, single-gear reachability, a ranked search over mode
+    sequences, revision from failure evidence. See ``docs/decision-geometric.md``."""
+
+    name = "geometric"
+    deterministic = True
+
+    def __init__(self, options: GeometricOptions | Mapping[str, Any] | None = None, **overrides: Any):
+        if isinstance(options, GeometricOptions):
+            if overrides:
+                options = GeometricOptions.from_mapping({**options.to_dict(), **overrides})
+        elif options is None or isinstance(options, Mapping):
+            options = GeometricOptions.from_mapping({**dict(options or {}), **overrides})
+        else:
+            raise ConfigError(f"GeometricDecider options must be GeometricOptions or a mapping, got {type(options).__name__}")
+        self.options: GeometricOptions = options
+        self._models: "weakref.WeakKeyDictionary[Scene, SceneModel]" = weakref.WeakKeyDictionary()
+
+    def describe(self) -> dict:
+        return {"name": self.name, "deterministic": self.deterministic, "options": self.options.to_dict()}
+
+    # -- per-scene model ------------------------------------------------------------------------
+    def model(self, scene: Scene) -> SceneModel:
+        """The cached :class:`SceneModel` of ``scene`` (built on first use)."""
+        if scene in self._models:
+            return self._models[scene]
+        o = self.options
+        t0 = time.perf_counter()
+        free = FreeSpace(scene, o.sdf_resolution)
+        builder = CandidateBuilder(scene, free, o)
+        goal_side = builder.tree(scene.goal.as_array(), "goal", depth=o.swing_depth)
+        start_side = builder.tree(scene.start.as_array(), "start", depth=2)
+        open_area = builder.open_area()
+        cands = deduplicate(goal_side + start_side + open_area)[: o.max_nodes]
+        start = builder.make(scene.start.as_array(), "start", 0, 0, "the start pose")
+        goal = builder.make(scene.goal.as_array(), "goal", 0, 0, "the goal pose")
+        ground = GoalDistance(free, scene.goal.as_array()[:2])
+        graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
+        connector = Connector(free, o.radius_factors, o.sample_spacing)
+        heading = np.array([math.cos(scene.start.theta), math.sin(scene.start.theta)])
+        to_goal = scene.goal.as_array()[:2] - scene.start.as_array()[:2]
+        if float(heading @ to_goal) > 0.0 or np.hypot(*to_goal) < 1e-9:
+            axis = heading
+        else:
+            axis = to_goal / np.hypot(*to_goal)
+        counts = {"goal": sum(c.source == "goal" for c in cands), "start": sum(c.source == "start" for c in cands),
+                  "open": sum(c.source == "open" for c in cands)}
+        model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts, time.perf_counter() - t0)
+        self._models[scene] = model
+        return model
+
+    # -- decision step ------------------------------------------------------------------------
+    def propose(self, scene: Scene, context: DecisionContext) -> Proposal:
+        t0 = time.perf_counter()
+        o = self.options
+        try:
+            m = self.model(scene)
+            rules = read_rules(tuple(context.knowledge), scene)
+            rev = Reviser(scene, m.free, o).revision(context)
+            graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
+            planner = Planner(graph, m.cache, o, rules.constraints, rev.penalties, m.side_axis)
+            plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
+            tried = [f"strict search ({o.edge_margin:.2f} m margin): {stats.status}, {stats.expansions} states, "
+                     f"{stats.edges_evaluated} connections tested, {stats.time:.2f} s"]
+            if plan is None:
+                plan, stats = planner.search(relaxed=True, deadline=time.perf_counter() + o.time_budget)
+                tried.append(f"relaxed search ({o.relaxed_margin:.2f} m margin, colliding guesses priced): "
+                             f"{stats.status}, {stats.expansions} states, {stats.edges_evaluated} connections, "
+                             f"{stats.time:.2f} s")
+        except ParkmindError as exc:
+            return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
+        notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
+                 f"{m.counts['start']}, open area {m.counts['open']}) + {len(rev.extra)} revised; model built in "
+                 f"{m.build_time:.2f} s", *tried]
+        notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
+        notes += [f"revision: {n}" for n in rev.notes]
+        if plan is None:
+            return Proposal(plan=None, error="geometric decider found no plan: no sequence of at most "
+                            f"{planner.max_segments} single-gear segments connects start and goal through the "
+                            "staging-pose candidates under the current rules", notes=tuple(notes))
+        maneuver = self._maneuver(scene, graph, plan)
+        notes.append(f"chosen: {_signature(plan)}, cost {plan.cost:.1f} m"
+                     + (" (relaxed: some guesses overlap the environment)" if plan.relaxed else ""))
+        notes.append(f"proposal time {time.perf_counter() - t0:.2f} s")
+        raw = "; ".join(f"{s.mode} -> ({s.anchor.x:.2f}, {s.anchor.y:.2f}, {math.degrees(s.anchor.theta):.0f} deg)"
+                        for s in maneuver.segments)
+        return Proposal(plan=maneuver, raw=f"geometric plan {_signature(plan)}: {raw}", notes=tuple(notes))
+
+    def _maneuver(self, scene: Scene, graph: Graph, plan: CandidatePlan) -> ManeuverPlan:
+        texts = segment_rationales(scene, graph, plan)
+        segs = []
+        for step, text in zip(plan.steps, texts):
+            anchor = scene.goal if step.node == GOAL else Pose(*graph.poses[step.node])
+            segs.append(PlanSegment(anchor=anchor, mode="forward" if step.direction > 0 else "reverse", rationale=text))
+        return ManeuverPlan(segments=tuple(segs))
+
+    # -- feedback step ------------------------------------------------------------------------
+    def feedback(self, scene: Scene, evidence: FailureEvidence, context: DecisionContext) -> Feedback:
+        from parkmind.decision.evidence import describe_evidence
+
+        base = describe_evidence(evidence)
+        try:
+            m = self.model(scene)
+            probe = DecisionContext(attempt=context.attempt, max_attempts=context.max_attempts,
+                                    history=((evidence.plan, Feedback("", evidence)),), feedback_enabled=True)
+            notes = Reviser(scene, m.free, self.options).revision(probe).notes
+            notes = [n for n in notes if "no feedback" not in n]
+            text = diagnosis(scene, evidence, base, notes)
+        except ParkmindError as exc:
+            text = f"{base}\n(maneuver-level diagnosis unavailable: {exc})"
+        return Feedback(text=text, evidence=evidence)
+
+
+def _signature(plan: CandidatePlan) -> str:
+    return f"{len(plan.steps)} segment(s) " + "-".join("F" if d > 0 else "R" for d in plan.gears)

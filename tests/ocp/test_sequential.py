@@ -1,0 +1,73 @@
+"""solve_plan end to end: grounding, sequential OCPs with state hand-over, validation, JSON."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from parkmind.io import result_plan_and_trajectory, write_result_json, read_result_json
+from parkmind.ocp.grounding import GroundingParams
+from parkmind.ocp.sequential import PlanOptions, solve_plan
+from parkmind.plan.types import ManeuverPlan, PlanSegment
+from parkmind.scene import Pose
+from parkmind.scene.builtin import builtin_scene
+from parkmind.validation import validate
+
+SCENE = builtin_scene("bay-reverse-01")
+GOOD = ManeuverPlan((
+    PlanSegment(Pose(6.0, 3.5, 0.5), "forward", "pull past the bay, nose toward the far wall"),
+    PlanSegment(SCENE.goal, "reverse", "reverse into the bay"),
+))
+
+
+def test_two_segment_plan_validates_and_hands_over_the_full_state():
+    res = solve_plan(SCENE, GOOD)
+    assert res.success and res.status == "validated", res.message
+    first, second = res.segments
+    # x_init of segment 1 is segment 0's optimized end state, including v and delta
+    end0 = first.final_state
+    tr1 = second.trajectory
+    start1 = np.array([tr1.x[0], tr1.y[0], tr1.theta[0], tr1.v[0], tr1.delta[0]])
+    np.testing.assert_allclose(start1, end0, atol=1e-9)
+    assert res.metrics.gear_shifts == 1
+    assert res.metrics.terminal_position_error < 0.01
+    assert set(res.timing) >= {"grounding", "segments", "validation", "total"}
+
+
+def test_result_json_has_the_documented_keys_and_round_trips(tmp_path):
+    res = solve_plan(SCENE, GOOD)
+    path = write_result_json(res.to_dict(SCENE), tmp_path / "r.json")
+    data = json.loads(path.read_text())
+    assert {"success", "plan", "trajectory", "validation", "metrics", "timing", "segments"} <= set(data)
+    assert set(data["trajectory"]) >= {"t", "x", "y", "theta", "v", "delta", "a", "steer_rate"}
+    assert set(data["metrics"]) >= {"gear_shifts", "mean_abs_curvature", "max_abs_dcurvature_ds",
+                                    "terminal_position_error", "terminal_heading_error_deg"}
+    plan, traj = result_plan_and_trajectory(read_result_json(path), SCENE)
+    assert len(plan) == 2
+    assert validate(SCENE, traj, res.grounded).ok
+
+
+def test_anchor_inside_an_obstacle_fails_with_a_diagnosis_naming_segment_and_obstacle():
+    plan = ManeuverPlan((
+        PlanSegment(Pose(-2.6, -2.5, np.pi / 2), "reverse", "back into the neighbouring bay"),
+        PlanSegment(SCENE.goal, "forward", "then go to the goal"),
+    ))
+    res = solve_plan(SCENE, plan)
+    assert not res.success and res.status == "segment_failed" and res.failed_segment == 0
+    diag = res.segments[0].diagnostics
+    assert any(v.kind == "obstacle" and v.obstacle == 1 for v in diag.violations)
+    assert any("obstacles[1]" in a for a in diag.anchor_violations)
+    assert "segment 0" in diag.summary and "obstacles[1]" in diag.summary
+    assert len(res.segments) == 1  # the sequence stops at the failed segment
+    assert res.to_dict(SCENE)["failed_segment"] == 0
+
+
+def test_without_soft_constraints_intermediate_endpoints_are_hard():
+    opts = PlanOptions(grounding=GroundingParams(soft_constraints=False))
+    res = solve_plan(SCENE, GOOD, opts)
+    g0 = res.grounded[0]
+    assert g0.radius == 0.0 and g0.heading_tol == 0.0
+    if res.segments[0].success:
+        tr = res.segments[0].trajectory
+        assert abs(tr.x[-1] - 6.0) < 2e-3 and abs(tr.y[-1] - 3.5) < 2e-3
