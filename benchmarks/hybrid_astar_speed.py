@@ -60,7 +60,8 @@ def run(specs, options, validate_runs, profiler):
 
 def report(title, rows):
     print(f"\n{title}")
-    print(f"{'family':14s} {'ok':>6s} {'median s':>9s} {'p95 s':>8s} {'cpu med':>8s} {'exp med':>8s} {'gears':>6s} {'length':>7s}")
+    heads = ("ok", 6), ("median s", 9), ("p95 s", 8), ("cpu med", 8), ("exp med", 8), ("gears", 6), ("length", 7)
+    print(f"{'family':14s} " + " ".join(f"{h:>{w}s}" for h, w in heads))
     groups = defaultdict(list)
     for row in rows:
         groups[row[0]].append(row)

@@ -27,8 +27,13 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
-from parkmind.geometry.footprint import body_corners
+from shapely.ops import unary_union
+
+from parkmind.geometry.footprint import body_corners, footprints
+from parkmind.ocp import SegmentOptions
 from parkmind.ocp.collision import environment_pieces, max_separation
+from parkmind.ocp.model import simulate
+from parkmind.ocp.segment import MAX_STEP_CAP
 from parkmind.scene import Scene, vehicle_preset
 
 D_SAFE = 0.05  # [m]
@@ -169,6 +174,26 @@ def disc_cover(vehicle, k: int):
     return to_world(centres), np.full(k, math.hypot(seg / 2, hw))
 
 
+def between_knots(vehicle, step: float) -> tuple[float, float]:
+    """Two knots ``step`` apart along a full-lock arc share one hyperplane per piece, i.e. the
+    rows clear the convex hull of both footprints (exact for a convex hull, as above). Against
+    point obstacles around the true swept footprint (200 sub-steps): returns the largest excess
+    of the swept clearance over the hull clearance (conservatism between knots, > 0) and the
+    smallest (< 0: swept area outside the hull, the outer arc sagitta; covered by d_safe)."""
+    x0 = np.array([0.0, 0.0, 0.0, 1.0, vehicle.max_steer])
+    xs = simulate(x0, np.zeros((200, 2)), step / 200, vehicle.wheelbase)
+    fps = footprints(vehicle, xs[:, :3])
+    swept = unary_union(fps)
+    hull = shapely.convex_hull(unary_union([fps[0], fps[-1]]))
+    minx, miny, maxx, maxy = swept.bounds
+    gx, gy = np.meshgrid(np.linspace(minx - 0.3, maxx + 0.3, 500), np.linspace(miny - 0.3, maxy + 0.3, 250))
+    q = shapely.points(gx.ravel(), gy.ravel())
+    d_swept, d_hull = shapely.distance(q, swept), shapely.distance(q, hull)
+    near = (d_swept > 1e-9) & (d_swept < 0.3)
+    excess = d_swept[near] - d_hull[near]
+    return float(excess.max()), float(excess.min())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vehicle", default="sedan")
@@ -216,9 +241,17 @@ def main() -> None:
     print(f"  {len(walls)} outline points, max |conservatism| = {worst_wall:.6f} m; "
           f"one half-plane per wall edge instead: conservatism up to {max(w['halfplanes'] for w in walls):.3f} m "
           f"(min {min(w['halfplanes'] for w in walls):.3f} m)")
+    opts = SegmentOptions().resolved(veh)
+    print(f"\nbetween knots (shared hyperplane = hull of consecutive footprints), full lock, "
+          f"inter_knot_budget {opts.inter_knot_budget} m:")
+    for step in (0.5 * opts.max_step, opts.max_step, MAX_STEP_CAP):
+        over, under = between_knots(veh, step)
+        tag = " (= max_step)" if step == opts.max_step else ""
+        print(f"  step {step:.3f} m{tag}: conservatism up to {over:.4f} m (inner side of the turn), "
+              f"swept area beyond the hull up to {-under:.4f} m (outer arc; covered by d_safe)")
     hp = max(max(abs(r["face"]), abs(r["vertex"])) for r in rows)
-    print(f"\nOCP constraint (separating hyperplanes): max |conservatism| = {max(hp, worst_wall):.6f} m all round "
-          f"(requirement: <= 0.05 m)   [{elapsed:.1f} s]")
+    print(f"\nOCP constraint at a knot (separating hyperplanes): max |conservatism| = {max(hp, worst_wall):.6f} m "
+          f"all round (requirement: <= 0.05 m)   [{elapsed:.1f} s]")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"vehicle": veh.name, "d_safe": D_SAFE, "points": rows, "walls": walls}, fh, indent=1)

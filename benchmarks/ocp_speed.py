@@ -3,9 +3,10 @@
 Segments are sampled so that a collision-free single-gear motion is known to exist:
 
 * intermediate: from the scene's start (at rest), drive a random two-arc path (random gear,
-  steering within limits, 2.5-9 m) whose whole sampled sweep is in C_free; its end is the anchor,
+  steering within limits, 2.5-9 m) whose sampled sweep keeps >= 0.06 m clearance (d_safe = 0.05 m
+  must be achievable); its end is the anchor,
   grounded with Algorithm 1 (``parkmind.ocp.grounding.ground_plan``, default parameters);
-* final: from the goal, drive a random collision-free two-arc path away in one gear; its end is
+* final: from the goal, drive such a random two-arc path away in one gear; its end is
   the staging pose and the segment drives back to the exact goal in the opposite gear.
 
 Times are wall-clock on this machine; "solve" is the NLP solver only, "wall" the whole
@@ -20,6 +21,8 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import math
 import time
 
@@ -33,15 +36,16 @@ from parkmind.ocp.model import simulate
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene import Pose
 from parkmind.scene.builtin import builtin_names, builtin_scene
+from parkmind.validation import validate
 
 SPEED = 1.0  # [m/s] of the sampling walk
 DT = 0.05  # [s]
-TIGHT = (0.06, 0.25)  # [m] --tight: the sampled sweep passes this close to the environment
+TIGHT = (0.06, 0.25)  # [m] sampled sweeps keep >= TIGHT[0]; with --tight they also come within TIGHT[1]
 
 
 def random_walk(scene, pose, gear: int, rng, tight: bool = False) -> np.ndarray | None:
-    """Poses of a random two-arc single-gear path from ``pose`` if its sweep is in C_free (with
-    ``tight``: and passes within TIGHT of the environment, away from the start)."""
+    """Poses of a random two-arc single-gear path from ``pose`` if its sampled sweep keeps at least
+    TIGHT[0] clearance (with ``tight``: and comes within TIGHT[1] of the environment)."""
     veh = scene.vehicle
     length = rng.uniform(2.5, 9.0)
     split = rng.uniform(0.3, 0.7)
@@ -56,10 +60,9 @@ def random_walk(scene, pose, gear: int, rng, tight: bool = False) -> np.ndarray 
     poses = xs[:, :3]
     if not np.all(in_cfree_many(scene, poses)):
         return None
-    if tight:
-        c = clearances(scene, poses[len(poses) // 4 :])
-        if not (TIGHT[0] <= np.min(c) <= TIGHT[1]):
-            return None
+    c = float(np.min(clearances(scene, poses)))
+    if c < TIGHT[0] or (tight and c > TIGHT[1]):  # the OCP needs d_safe = 0.05 m all along
+        return None
     return poses
 
 
@@ -99,10 +102,11 @@ def main() -> None:
     ap.add_argument("--verbose", action="store_true")
     ap.add_argument("--tight", action="store_true", help=f"only segments passing {TIGHT} m from obstacles")
     ap.add_argument("--mu-strategy", default="adaptive", help="IPOPT barrier strategy (adaptive | monotone)")
+    ap.add_argument("--dump", default=None, help="write the failed segments (scene, x_init, grounded segment) here")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     names = args.scenes or builtin_names()
-    rows = []
+    rows, failed = [], []
     for name in names:
         scene = builtin_scene(name)
         for kind, x_init, seg in sample_segments(scene, rng, args.per_scene, tight=args.tight):
@@ -110,6 +114,14 @@ def main() -> None:
             res = solve_segment(scene, x_init, seg, solver=Ipopt(mu_strategy=args.mu_strategy))
             wall = time.perf_counter() - t0
             build = sum(t.build_time for t in res.diagnostics.tries)
+            valid = None
+            if res.success:  # the independent validator (exact sweep) on this segment alone
+                tr = res.trajectory
+                sub = dataclasses.replace(scene, start=Pose(*x_init[:3]), goal=Pose(tr.x[-1], tr.y[-1], tr.theta[-1]))
+                report = validate(sub, tr, (seg,))
+                valid = report.ok
+                if not report.ok:
+                    print(f"{name}: solved but not validated: {report.summary()}")
             knot_min = float("nan")
             start_clear = float(clearances(scene, x_init[None, :3])[0])
             if res.success and start_clear >= 0.05:  # a start closer than d_safe ramps the margin up
@@ -118,11 +130,19 @@ def main() -> None:
                              solve=res.solve_time, iters=res.iterations, tries=len(res.diagnostics.tries),
                              N=res.diagnostics.tries[-1].N if res.diagnostics.tries else 0,
                              pieces=res.diagnostics.tries[-1].pieces if res.diagnostics.tries else 0,
-                             knot_min=knot_min))
+                             knot_min=knot_min, valid=valid))
             r = rows[-1]
+            if not res.success:
+                failed.append({"scene": name, "x_init": x_init.tolist(), "segment": {
+                    "index": seg.index, "anchor": seg.anchor.as_list(), "mode": seg.mode, "rho": seg.rho,
+                    "radius": seg.radius, "heading_tol": seg.heading_tol, "w_pos": seg.w_pos, "w_theta": seg.w_theta,
+                    "is_final": seg.is_final}, "summary": res.diagnostics.summary})
             if args.verbose or not res.success:
                 print(f"{name:16s} {kind:12s} {seg.mode:8s} {r['status']:24s} wall {wall:6.3f} s  build {build:5.2f} s  "
                       f"solve {r['solve']:6.3f} s  it {r['iters']:4d}  tries {r['tries']}  N {r['N']}  pieces {r['pieces']}")
+    if args.dump:
+        with open(args.dump, "w") as fh:
+            json.dump(failed, fh, indent=1)
     if not rows:
         print("no segments sampled")
         return
@@ -150,6 +170,8 @@ def main() -> None:
               f"min {np.min(km):.4f} m, median {np.median(km):.4f} m; {active} segments with an active "
               f"clearance constraint (< 0.06 m; d_safe = 0.05 m)")
         print(f"[solved] tries: {np.bincount(arr('tries', ok).astype(int)).tolist()} (index = number of tries)")
+        n_valid = sum(bool(r["valid"]) for r in ok)
+        print(f"[solved] independently validated (parkmind.validation, exact sweep): {n_valid} / {len(ok)}")
     print(f"NLP builds: {sum(r['build'] for r in rows):.1f} s in total")
 
 

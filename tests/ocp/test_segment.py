@@ -1,5 +1,6 @@
 """End-to-end segment OCPs: forward / reverse / final segments, failures with diagnoses, solver swap."""
 
+import dataclasses
 import json
 import math
 
@@ -14,6 +15,7 @@ from parkmind.ocp.model import simulate
 from parkmind.plan.types import GroundedSegment
 from parkmind.scene import Pose, Scene, vehicle_preset
 from parkmind.scene.pose import wrap_angle
+from parkmind.validation import validate
 
 VEH = vehicle_preset("sedan")
 D_SAFE = 0.05  # [m]
@@ -50,14 +52,15 @@ def assert_feasible(scene, x_init, seg, res):
     head = abs(wrap_angle(tr.theta[-1] - seg.anchor.theta))
     assert pos <= seg.radius + 1e-3 and head <= seg.heading_tol + 1e-3
     assert abs(tr.v[-1]) <= 1e-6
-    # gear, limits
+    # gear, limits, travel per interval (bounds the motion between knots)
     assert np.all(seg.direction * tr.v >= -1e-6)
+    dt = tr.t[1] - tr.t[0]
+    assert np.max(np.abs(tr.v)) * dt <= SegmentOptions().resolved(VEH).max_step * 1.25 + 1e-6
     assert np.max(np.abs(tr.delta)) <= VEH.max_steer + 1e-6
     assert np.max(np.abs(tr.steer_rate)) <= VEH.max_steer_rate + 1e-6
     assert np.max(np.abs(tr.a)) <= VEH.max_accel + 1e-6
     assert np.max(np.abs(tr.v)) <= VEH.max_speed + 1e-6
     # the knots obey the dynamics: a fine re-simulation of the controls stays on them
-    dt = tr.t[1] - tr.t[0]
     controls = np.column_stack([tr.a, tr.steer_rate])[:-1]
     fine = simulate(x_init, np.repeat(controls, 8, axis=0), dt / 8, VEH.wheelbase)[::8]
     assert np.max(np.abs(fine[:, :2] - np.column_stack([tr.x, tr.y]))) < 2e-3
@@ -83,7 +86,9 @@ def test_reverse_into_a_tight_bay_needs_the_footprint_constraints(bay):
     assert_feasible(bay, STAGING, seg, res)
     tr = res.trajectory
     np.testing.assert_allclose([tr.x[-1], tr.y[-1], tr.theta[-1]], [10.0, 1.2, math.pi / 2], atol=1e-6)  # exactly p_g
-    assert res.diagnostics.min_clearance == pytest.approx(D_SAFE, abs=2e-3)  # active: exact, not conservative
+    # active, and conservative by no more than the documented inter-knot hull budget
+    budget = SegmentOptions().inter_knot_budget
+    assert D_SAFE - 3e-3 <= res.diagnostics.min_clearance <= D_SAFE + budget
     assert res.diagnostics.max_slack < 1e-3
 
 
@@ -163,3 +168,46 @@ def test_bad_inputs_raise_domain_errors(bay):
     )
     with pytest.raises(SolverError, match="bicycle"):
         solve_segment(robot, np.array([1.0, 1.0, 0.0, 0.0, 0.0]), grounded((3, 3, 0), "forward"))
+
+
+def test_solution_passes_the_independent_validator(bay):
+    seg = grounded((10.0, 1.2, math.pi / 2), "reverse", final=True, index=0)
+    res = solve_segment(bay, STAGING, seg)
+    assert res.success
+    sub = dataclasses.replace(bay, start=Pose(*STAGING[:3]), goal=seg.anchor)  # the segment as a task
+    report = validate(sub, res.trajectory, (seg,))
+    assert report.ok, report.summary()  # exact continuous sweep, dynamics, limits, terminal pose
+
+
+def test_start_closer_than_d_safe_keeps_at_least_its_own_clearance():
+    scene = Scene.build(
+        name="kerb", workspace=[[0, 0], [30, 0], [30, 10], [0, 10]],
+        obstacles=[[[2, 0], [12, 0], [12, 4.055], [2, 4.055]]],  # 0.02 m below the car's right side
+        start=[3, 5, 0], goal=[20, 6, 0], vehicle=VEH,
+    )
+    x_init = np.array([3.0, 5.0, 0.0, 0.0, 0.0])
+    # turning away early would swing the rear bumper into the kerb: drive along it, then pull out
+    seg = grounded((20.0, 6.0, 0.0), "forward")
+    res = solve_segment(scene, x_init, seg)
+    assert res.success and res.status == "solved", res.diagnostics.summary
+    tr = res.trajectory
+    cl = clearances(scene, tr.poses)
+    assert cl[0] == pytest.approx(0.02, abs=1e-9) and np.min(cl) >= 0.02 - 1e-3
+    rear_x = tr.x - VEH.rear_overhang * np.cos(tr.theta)
+    assert np.max(np.abs(tr.y[rear_x < 10.0] - 5.0)) < 0.05  # hugs the kerb until the rear is almost past
+    assert np.max(np.abs(tr.theta[rear_x < 10.0])) < 0.05
+
+
+def test_other_vehicle_geometry_uses_the_same_machinery():
+    tp = vehicle_preset("tpcap")
+    scene = Scene.build(
+        name="tp", workspace=[[0, 0], [24, 0], [24, 12], [0, 12]], obstacles=[[[9, 0], [13, 0], [13, 4.5], [9, 4.5]]],
+        start=[3, 7, 0], goal=[20, 7, 0], vehicle=tp,
+    )
+    x_init = np.array([3.0, 7.0, 0.0, 0.0, 0.0])
+    seg = grounded((12.0, 8.0, 0.3), "forward")
+    res = solve_segment(scene, x_init, seg)
+    assert res.success, res.diagnostics.summary
+    dt = res.trajectory.t[1] - res.trajectory.t[0]
+    assert np.max(np.abs(res.trajectory.v)) * dt <= SegmentOptions().resolved(tp).max_step * 1.25 + 1e-6
+    assert np.max(np.abs(res.trajectory.delta)) <= tp.max_steer + 1e-6

@@ -57,7 +57,8 @@ def test_gap_narrower_than_the_inscribed_disc_blocks_but_a_wider_one_does_not():
 
 def test_state_grid_keys():
     grid = StateGrid(box_scene(), 0.5, 72)
-    poses = np.array([[1.1, 1.1, 0.01], [1.1, 1.1, 0.01 + 2 * math.pi], [1.3, 1.2, 0.02], [1.1, 1.1, 0.2], [-1.0, 1.0, 0.0]])
+    poses = np.array([[1.1, 1.1, 0.01], [1.1, 1.1, 0.01 + 2 * math.pi], [1.3, 1.2, 0.02], [1.1, 1.1, 0.2],
+                      [-1.0, 1.0, 0.0]])
     k = grid.keys(poses)
     assert k[0] == k[1] == k[2]  # same cell, heading wrapped
     assert k[3] != k[0]

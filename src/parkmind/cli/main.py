@@ -90,3 +90,7 @@ app.command("validate")(validate_command)
 from parkmind.cli.plan import plan_command  # noqa: E402
 
 app.command("plan")(plan_command)
+
+from parkmind.cli.simulate import simulate_command  # noqa: E402
+
+app.command("simulate")(simulate_command)

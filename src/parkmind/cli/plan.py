@@ -1,6 +1,8 @@
 """``parkmind plan``: the online loop end to end (decide → ground → OCPs → validate → feedback).
 
-Exit codes: 0 planned and validated, 1 not, 2 bad input.
+Exit codes: 0 planned and validated, 1 not, 2 bad input. With ``--simulate`` the final trajectory
+is also executed in closed loop (``parkmind.control.simulate``) and 0 needs both: planning
+validated AND closed-loop success.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from typing import Optional
 
 import typer
 
+from parkmind.cli.simulate import gif_path
 from parkmind.decision.online import OnlineOptions, run_online
 from parkmind.decision.registry import make_decider
 from parkmind.io import load_scene, write_result_json
@@ -36,12 +39,16 @@ def plan_command(
     transcript: Optional[Path] = typer.Option(None, "--transcript", help="Transcript to replay (--decider replay)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
     png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
+    simulate: bool = typer.Option(False, "--simulate", help="Execute the final trajectory in closed loop (Stanley-PID)."),
+    gif: Optional[Path] = typer.Option(None, "--gif", callback=gif_path, help="With --simulate: animation of the run (.gif)."),
 ) -> None:
     """Plan SCENE end to end with a decider and the OCP layer (exit 0 validated, 1 not)."""
     from parkmind.errors import ConfigError
 
     if planner != "se-llm-ocp":
         raise ConfigError(f"unknown planner {planner!r}; available: se-llm-ocp")
+    if gif is not None and not simulate:
+        raise ConfigError("--gif animates the closed-loop run; add --simulate")
     sc = load_scene(scene)
     knowledge = EMPTY
     if kb is not None:
@@ -58,11 +65,36 @@ def plan_command(
         typer.echo(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}")
     typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {dec.name} in "
                f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
+    data = result.to_dict(sc)
+    sim = None
+    if simulate:
+        sim = _simulate_final(sc, result, data)
     if out is not None:
-        typer.echo(f"wrote {write_result_json(result.to_dict(sc), out)}")
+        typer.echo(f"wrote {write_result_json(data, out)}")
     if png is not None and result.final is not None and result.final.trajectory is not None:
         from parkmind.viz import render_trajectory
 
         render_trajectory(sc, result.final.trajectory, anchors=[g.anchor for g in result.final.grounded], path=png)
         typer.echo(f"wrote {png}")
-    raise typer.Exit(EXIT_OK if result.success else EXIT_FAILED)
+    if sim is not None and gif is not None:
+        from parkmind.cli.simulate import draw
+
+        draw(sc, result.final.trajectory, sim, gif=gif)
+    ok = result.success and (not simulate or (sim is not None and sim.success))
+    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+def _simulate_final(sc, result, data: dict):
+    """Closed-loop run of ``result.final.trajectory`` (if any): prints the summary and adds
+    ``data["simulation"]``; returns the SimulationResult or None (nothing to execute)."""
+    from parkmind.cli.simulate import execute, simulation_record
+    from parkmind.control import ControllerParams, Disturbances
+
+    if result.final is None or result.final.trajectory is None or len(result.final.trajectory) < 2:
+        typer.echo("closed loop: nothing to execute (no trajectory)")
+        data["simulation"] = None
+        return None
+    params, disturbances = ControllerParams(), Disturbances()
+    sim = execute(sc, result.final.trajectory, plan_validated=result.success, params=params, disturbances=disturbances)
+    data["simulation"] = simulation_record(sc, sim, params, disturbances)
+    return sim

@@ -15,6 +15,9 @@ is their Euclidean distance when they are disjoint (and minus the minimal overla
 not), so with ``s = 0`` the constraint admits a pose **iff** ``dist(F(x), piece) >= margin``: no
 conservatism beyond the margin, anywhere on the outline. A unit normal (angle ``phi``) rather than
 ``|n| <= 1`` keeps the slack equal to the overlap depth, so a colliding guess is pushed outwards.
+
+The OCP applies each interval's hyperplane to the corners of *both* end knots (so it clears their
+convex hull, which contains the swept footprint up to the arc sagitta; see docs/ocp.md).
 """
 
 from __future__ import annotations
@@ -129,7 +132,6 @@ def hyperplane_warm_start(corners: np.ndarray, pieces, margin: float, prev_corne
     b = np.zeros((k_count, p_count))
     if prev_corners is not None:
         hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([corners, prev_corners], axis=1)))
-        hulls = shapely.set_precision(hulls, 0.0)
         shapes = [np.asarray(shapely.get_coordinates(h))[:-1] if h.geom_type == "Polygon" else corners[k]
                   for k, h in enumerate(hulls)]
         shapes = [sh if shapely.is_ccw(shapely.linearrings(sh)) else sh[::-1] for sh in shapes]

@@ -1,10 +1,11 @@
 """Independent post-solve checks of a segment OCP iterate, and the diagnostics they produce.
 
-The checks do not trust the NLP: clearances are recomputed with shapely on the exact footprint
-polygons, at the knots (must be >= the knot's margin, normally ``d_safe``) and on a sub-sampled
-sweep between knots (``check_substeps`` poses per interval, integrated from the knot with its
-control; must not overlap). Signed clearances come from :func:`parkmind.geometry.clearance.clearance_matrix` (distance,
-or minus the exact penetration depth), the same numbers the validator uses.
+The checks do not trust the NLP: clearances are recomputed on the exact footprint polygons, at
+the knots (>= ``d_safe``, or the start's own clearance to an obstacle it starts closer to) and on
+a sub-sampled sweep between knots (``check_substeps`` poses per interval, integrated from the knot
+with its control; must not overlap). Signed clearances come from
+:func:`parkmind.geometry.clearance.clearance_matrix` (distance, or minus the exact penetration
+depth), the numbers the validator uses; boundary values also name the workspace edge.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from parkmind.ocp.result import SegmentDiagnostics, Violation
 from parkmind.scene.pose import wrap_angle
 
 OVERLAP_FLOOR = 1e-9  # [m] smallest reported penetration when polygons overlap without a deep vertex
+DEPTH_GRID = 0.05  # [m] sample spacing of the overlap in the blocked-terminal-region proof
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,10 +40,9 @@ def workspace_edges(workspace) -> np.ndarray:
 
 
 def _depth(fp, corners: np.ndarray, other, outside: bool = False) -> tuple[float, np.ndarray | None]:
-    """Deepest point of the footprint ``fp`` (corners ``(4, 2)``) inside ``other`` (or, with
-    ``outside``, outside ``other``), or of ``other``'s vertices inside ``fp``, with its depth: the
-    distance to the other shape's boundary. A lower bound on the penetration depth: translating
-    by less than it cannot free the point."""
+    """Deepest footprint corner inside ``other`` (or, with ``outside``, outside it), or vertex of
+    ``other`` inside ``fp``, with its distance to the other shape's boundary (used to name the
+    workspace edge a footprint leaves across)."""
     best, where = 0.0, None
     pts = shapely.points(corners)
     inside = ~shapely.covered_by(pts, other) if outside else shapely.covered_by(pts, other)
@@ -102,16 +103,18 @@ def _pose(p) -> tuple[float, float, float]:
 
 
 def collision_violations(scene, poses, required, steps, times, between: bool) -> tuple[list[Violation], tuple]:
-    """Per obstacle and per boundary edge the worst shortfall ``required - clearance`` > 0.
+    """Per obstacle and per boundary edge the worst shortfall ``required - clearance`` > 0;
+    ``required`` [m] per obstacle, then the boundary, shape ``(n_obstacles + 1,)``.
 
     Also returns ``(min clearance, its step, label)`` over the poses."""
+    required = np.broadcast_to(np.asarray(required, dtype=float), (len(scene.obstacles) + 1,))
     out: list[Violation] = []
     if len(poses) == 0:
         return out, (np.inf, -1, "")
     cl = signed_clearance(scene, poses)
     where = "between knots {s} and {s1}" if between else "at knot {s}"
     for i in range(cl.obstacle.shape[1]):
-        short = required - cl.obstacle[:, i]
+        short = required[i] - cl.obstacle[:, i]
         k = int(np.argmax(short))
         if short[k] > 0.0:
             c = float(cl.obstacle[k, i])
@@ -121,12 +124,12 @@ def collision_violations(scene, poses, required, steps, times, between: bool) ->
                     "obstacle", float(short[k]), "m", int(steps[k]), float(times[k]), _pose(poses[k]), obstacle=i,
                     clearance=c,
                     detail=f"footprint {state} obstacles[{i}] {where.format(s=steps[k], s1=steps[k] + 1)}: "
-                    f"clearance {c:.3f} m, required {float(np.broadcast_to(required, short.shape)[k]):.3f} m",
+                    f"clearance {c:.3f} m, required {max(required[i], 0.0):.3f} m",
                 )
             )
     for e in np.unique(cl.boundary_edge):
         mask = cl.boundary_edge == e
-        short = np.where(mask, required - cl.boundary, -np.inf)
+        short = np.where(mask, required[-1] - cl.boundary, -np.inf)
         k = int(np.argmax(short))
         if short[k] > 0.0:
             c = float(cl.boundary[k])
@@ -136,7 +139,7 @@ def collision_violations(scene, poses, required, steps, times, between: bool) ->
                     "boundary", float(short[k]), "m", int(steps[k]), float(times[k]), _pose(poses[k]), edge=int(e),
                     clearance=c,
                     detail=f"footprint {state} workspace boundary edge {int(e)} {where.format(s=steps[k], s1=steps[k] + 1)}: "
-                    f"clearance {c:.3f} m, required {float(np.broadcast_to(required, short.shape)[k]):.3f} m",
+                    f"clearance {c:.3f} m, required {max(required[-1], 0.0):.3f} m",
                 )
             )
     allc = np.column_stack([cl.obstacle, cl.boundary])
@@ -145,10 +148,12 @@ def collision_violations(scene, poses, required, steps, times, between: bool) ->
     return out, (float(allc[k, j]), int(steps[k]), label)
 
 
-def evaluate_iterate(scene, seg, sol: dict, margins, anchor_theta: float, options, integrator: str, substeps: int):
+def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options, integrator: str, substeps: int):
     """Check a solution ``sol`` (``X, U, T, S`` arrays) against every constraint of the segment OCP.
 
-    Returns ``(violations sorted by importance, partial diagnostics dict)``."""
+    Knots must keep ``d_safe`` (less ``slack_tol``) from every obstacle and the boundary, or the
+    start's own clearance to one it starts closer to. Returns ``(violations sorted by
+    importance, partial diagnostics dict)``."""
     veh = scene.vehicle
     X, U, T, S = sol["X"], sol["U"], sol["T"], sol["S"]
     N = len(U)
@@ -156,9 +161,9 @@ def evaluate_iterate(scene, seg, sol: dict, margins, anchor_theta: float, option
     times = np.linspace(0.0, T, N + 1)
     viol: list[Violation] = []
     # -- clearance at the knots (t >= 1) and on the sweep between knots
-    knot_v, knot_min = collision_violations(
-        scene, X[1:, :3], np.asarray(margins) - options.slack_tol, np.arange(1, N + 1), times[1:], between=False
-    )
+    start = clearance_matrix(scene, np.asarray(x_init, dtype=float)[None, :3])[0]
+    required = np.minimum(options.d_safe, np.maximum(start, 0.0)) - options.slack_tol
+    knot_v, knot_min = collision_violations(scene, X[1:, :3], required, np.arange(1, N + 1), times[1:], between=False)
     sweep, owner, st = sweep_poses(X, U, dt, veh.wheelbase, integrator, substeps, options.check_substeps)
     sweep_v, sweep_min = collision_violations(scene, sweep, -options.overlap_tol, owner, st, between=True)
     worst: dict = {}
@@ -241,27 +246,55 @@ def evaluate_iterate(scene, seg, sol: dict, margins, anchor_theta: float, option
     return viol, info
 
 
+def _overlap_depth(fp, region, outside: bool, reach: float, reach_fixed: float):
+    """Does the overlap of footprint ``fp`` with ``region`` (an obstacle, or with ``outside`` the
+    complement of the polygon ``region``) survive every displacement within the terminal region?
+
+    Points ``p`` of the overlap are sampled (its vertices and a ``DEPTH_GRID`` grid). A point
+    carried by the car stays in the region if its distance to the region's boundary exceeds
+    ``reach``; a fixed point of the region stays inside the displaced footprint if its distance
+    to the footprint's boundary exceeds ``reach_fixed``. Returns ``(proved, depth, point)`` with
+    ``depth`` the largest of the two distances [m]."""
+    overlap = fp.difference(region) if outside else fp.intersection(region)
+    if overlap.is_empty or overlap.area <= 0.0:
+        return False, 0.0, None
+    minx, miny, maxx, maxy = overlap.bounds
+    gx, gy = np.meshgrid(np.arange(minx, maxx + DEPTH_GRID, DEPTH_GRID), np.arange(miny, maxy + DEPTH_GRID, DEPTH_GRID))
+    pts = np.vstack([np.column_stack([gx.ravel(), gy.ravel()]), shapely.get_coordinates(overlap)])
+    pts = pts[shapely.covered_by(shapely.points(pts), overlap)]
+    if not len(pts):
+        return False, 0.0, None
+    p = shapely.points(pts)
+    carried, fixed = shapely.distance(p, region.exterior), shapely.distance(p, fp.exterior)
+    proved = bool(np.any(carried > reach) or np.any(fixed > reach_fixed))
+    depth = np.maximum(carried, fixed)
+    k = int(np.argmax(depth))
+    return proved, float(depth[k]), pts[k]
+
+
 def blocked_terminal_region(scene, seg) -> list[Violation]:
     """Violations proving that *no* pose of the terminal region ``T_i`` is collision-free.
 
-    Every pose of ``T_i`` moves each footprint point by at most ``reach = r_i + heading_tol * R_c``
-    (``R_c`` the circumradius about the reference point) from where it is at the anchor. A point
-    of the anchor footprint inside an obstacle at depth ``D`` (distance to the obstacle boundary),
-    or an obstacle vertex inside the footprint at depth ``D``, stays inside for every
-    displacement shorter than ``D``; so ``D > reach`` proves the region blocked. The same holds
-    for footprint corners outside the workspace. An empty list proves nothing."""
+    A pose of ``T_i`` moves a body point at distance ``rho`` from the reference point by at most
+    ``r_i + heading_tol * rho``: footprint points by ``reach = r_i + heading_tol * R_c`` (``R_c`` the
+    circumradius), and the body points that end up on the footprint's original area by
+    ``reach_fixed = r_i + heading_tol * (R_c + reach)``. A point of the anchor footprint inside an
+    obstacle farther than ``reach`` from the obstacle's boundary stays inside; a point of the
+    obstacle farther than ``reach_fixed`` inside the footprint stays covered. Either proves the
+    region blocked (:func:`_overlap_depth`); likewise for the part of the footprint outside W.
+    An empty list proves nothing."""
     veh = scene.vehicle
     r = 0.0 if seg.is_final else seg.radius
     tol = 0.0 if seg.is_final else seg.heading_tol
     reach = r + tol * veh.circumradius
+    reach_fixed = r + tol * (veh.circumradius + reach)
     pose = seg.anchor.as_array()
-    corners = footprint_corners(veh, pose)
-    fp = shapely.polygons(corners)
+    fp = shapely.polygons(footprint_corners(veh, pose))
     out = []
     for i, obstacle in enumerate(scene.obstacles):
         if shapely.intersects(fp, obstacle) and not shapely.touches(fp, obstacle):
-            depth, _ = _depth(fp, corners, obstacle)
-            if depth > reach:
+            proved, depth, _ = _overlap_depth(fp, obstacle, False, reach, reach_fixed)
+            if proved:
                 out.append(
                     Violation(
                         "obstacle", depth, "m", None, None, _pose(pose), obstacle=i, clearance=-depth,
@@ -269,16 +302,17 @@ def blocked_terminal_region(scene, seg) -> list[Violation]:
                         f"region lets it move ({reach:.3f} m): no pose of T_i is collision-free; move the anchor",
                     )
                 )
-    depth, where = (0.0, None) if shapely.covered_by(fp, scene.workspace) else _depth(fp, corners, scene.workspace, True)
-    if depth > reach:
-        e = int(np.argmin(shapely.distance(shapely.points(where), workspace_edges(scene.workspace))))
-        out.append(
-            Violation(
-                "boundary", depth, "m", None, None, _pose(pose), edge=e, clearance=-depth,
-                detail=f"the anchor footprint leaves the workspace across boundary edge {e} by {depth:.3f} m, more than the "
-                f"terminal region lets it move ({reach:.3f} m): no pose of T_i is inside W; move the anchor",
+    if not shapely.covered_by(fp, scene.workspace):
+        proved, depth, where = _overlap_depth(fp, scene.workspace, True, reach, reach_fixed)
+        if proved:
+            e = int(np.argmin(shapely.distance(shapely.points(where), workspace_edges(scene.workspace))))
+            out.append(
+                Violation(
+                    "boundary", depth, "m", None, None, _pose(pose), edge=e, clearance=-depth,
+                    detail=f"the anchor footprint leaves the workspace across boundary edge {e} by {depth:.3f} m, more "
+                    f"than the terminal region lets it move ({reach:.3f} m): no pose of T_i is inside W; move the anchor",
+                )
             )
-        )
     out.sort(key=lambda v: -v.amount)
     return out
 

@@ -11,6 +11,9 @@
 - ``"solver_failed"``: the solver stopped otherwise (e.g. infeasible, restoration failed) and
   the iterate fails a check.
 
+``solver_status == "not_solved"`` (with ``status == "collision"``, no tries) means the terminal
+region was proved blocked before solving; the trajectory is then the initial guess.
+
 Poses in diagnostics are in the scene's local frame; ``to_dict(origin)`` shifts them to world.
 """
 

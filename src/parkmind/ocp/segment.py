@@ -34,6 +34,7 @@ PIECE_BUCKETS = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)  # padded pieces per 
 VERTEX_BUCKETS = (3, 4, 6, 8, 12, 16, 24, 32, 64)  # padded vertices per piece
 DUMMY_OFFSET = 50.0  # [m] dummy pieces sit this far below the workspace
 MAX_STEP_CAP = 0.35  # [m] largest travel per interval whatever the budget allows
+STEP_SLACK = 1.25  # [-] a try allows at least this x (guess length / N) of travel per interval
 HULL_BULGE_FACTOR = 1.1  # [-] the a b / (a + b) bound is ~8 % low (ends extend by step / 2; measured)
 
 
@@ -79,7 +80,6 @@ class SegmentOptions:
     max_tries: int = 3  # solver calls per segment (retry rule, see docs)
     time_budget: float = 3.0  # [s] no new try once the tries' solver time reaches this
     retry_n_factor: float = 1.5  # "longer horizon" retry: N and T_hi scaled by this
-    margin_ramp: float = 0.02  # [m per knot] margin growth from a start closer than d_safe
     weights: CostWeights = field(default_factory=CostWeights)
     slack_tol: float = 1.0e-3  # [m] knot clearance may fall short of the margin by this
     overlap_tol: float = 1.0e-6  # [m] sweep penetration tolerated between knots
@@ -188,6 +188,7 @@ class _Start:
     selection: list  # per knot 1..N, sets of piece indices
     extended: bool  # the "longer horizon" retry was used
     reason: str
+    max_step: float  # [m] travel bound per interval for this try
 
 
 def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> _Start:
@@ -195,7 +196,9 @@ def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended:
     k = knot_guess(cands[ci], N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
     t_lo = max(options.time_bounds[0] * k.T, options.min_dt * N)
     t_hi = max(options.time_bounds[1] * k.T * factor, t_lo + 1.0)
-    return _Start(ci, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], options), extended, reason)
+    # a fixed (user-chosen) N too small for the path at max_step would make the OCP infeasible
+    max_step = max(options.max_step, STEP_SLACK * cands[ci].length / N)
+    return _Start(ci, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], options), extended, reason, max_step)
 
 
 def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: float, options, transcription, solver) -> _Try:
@@ -221,17 +224,16 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
             vv = pc.vertices
             vertices[t, j, : len(vv)] = vv
             vertices[t, j, len(vv) :] = vv.mean(axis=0)  # strictly interior: never an active row
-    # -- margins: d_safe, ramped up from a start that is already closer than d_safe
-    polys = np.array([pieces_all[i].polygon for i in used], dtype=object)
-    c0 = float(np.min(shapely.distance(footprint(veh, x_init[:3]), polys))) if len(used) else np.inf
-    margins = np.minimum(options.d_safe, max(c0, 0.0) + np.arange(1, N + 1) * options.margin_ramp)
-    prev_margins = np.concatenate([[min(options.d_safe, max(c0, 0.0))], margins[:-1]])  # knots 0..N-1
+    # -- margins: d_safe, or the start's own clearance to a piece it already is closer to
+    start_fp = footprint(veh, x_init[:3])
+    c0 = {i: max(float(shapely.distance(start_fp, pieces_all[i].polygon)), 0.0) for i in used}
+    margins = np.array([[min(options.d_safe, c0[i]) for i in s] + [options.d_safe] * (P - len(s)) for s in sel])
     # -- warm start
     corners = footprint_corners(veh, X0[:, :3])
     phi0, b0, s0 = hyperplane_warm_start(corners[1:], slots, options.d_safe, prev_corners=corners[:-1])
     p = lay.join_p(
         veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
-        options.weights.vector(), margins, prev_margins, vertices, phi0, b0,
+        options.weights.vector(), margins, vertices, phi0, b0,
     )
     # -- bounds
     inf = np.inf
@@ -252,9 +254,9 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     ubx = lay.join_w(Xhi, -Ulo, t_hi, infs, infs, infs)
     w0 = np.clip(lay.join_w(X0, U0, start.T, phi0, b0, s0), lbx, ubx)
     n_sep, n_step = lay.n_g_sep, N - 1
-    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -options.max_step), [-inf]])
+    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -start.max_step), [-inf]])
     ubg = np.concatenate([
-        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, options.max_step),
+        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, start.max_step),
         [inf if seg.is_final else seg.radius**2],
     ])
     # -- solve
@@ -269,7 +271,8 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     sol["S"] = np.where(real, sol["S"], 0.0)
     cost = float(out["f"])
     violations, info = evaluate_iterate(
-        scene, seg, sol, margins, theta_anchor, options, transcription.integrator, transcription.substeps
+        scene, seg, sol, x_init, theta_anchor, replace(options, max_step=start.max_step),
+        transcription.integrator, transcription.substeps,
     )
     status = classify(violations, solver.outcome(stats))
     record = TryRecord(
@@ -295,7 +298,7 @@ def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, o
         added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
         if added:
             return _Start(start.cand, att.sol["X"], att.sol["U"], att.sol["T"], start.T_bounds, merged, start.extended,
-                          f"re-solve from the last iterate with {added} more knot/piece pairs")
+                          f"re-solve from the last iterate with {added} more knot/piece pairs", start.max_step)
     if att.status != "collision" and not start.extended and transcription.N is None:
         n = max(choose_n(options.retry_n_factor * N * options.step_length, options, options.n_max_retry), N + 1)
         return _fresh_start(scene, x_init, cands, start.cand, n, options.retry_n_factor, True,

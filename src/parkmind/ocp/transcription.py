@@ -17,8 +17,8 @@ Constraint rows ``g`` (in this order): dynamics defects ``(N, 5) == 0``; separat
 ``(N, P, 8 + V) >= 0`` (:func:`parkmind.ocp.collision.separation_rows`: the corners of knot
 ``t`` and of knot ``t - 1`` against the same hyperplane, then the piece vertices); then
 ``v_t dt`` for knots 1..N-1 (travel per interval, ``|.| <= max_step``: bounds the motion between
-knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window, ``v_T = 0``, the final-goal equality,
-the mode sign of ``v`` and the actuator limits are variable bounds.
+knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window,
+``v_T = 0``, the final-goal equality, the mode sign of ``v`` and the actuator limits are bounds.
 """
 
 from __future__ import annotations
@@ -96,15 +96,13 @@ class Layout:
         return np.concatenate([np.ravel(X), np.ravel(U), [float(T)], np.ravel(PHI), np.ravel(B), np.ravel(S)])
 
     # parameters: wheelbase, body corners (4x2), anchor (3), w_pos, w_theta, weights,
-    # margins of knots 1..N and of the previous knots 0..N-1 (N each), piece vertices per knot
-    # (N, P, V, 2), plane references PHI0, B0 (N, P)
+    # margins per (knot 1..N, slot) (N, P), piece vertices per knot (N, P, V, 2), plane references
+    # PHI0, B0 (N, P)
     @property
     def n_p(self) -> int:
-        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + 2 * self.N + self.N * self.P * self.V * 2 + 2 * self.N * self.P
+        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + self.N * self.P * (1 + self.V * 2 + 2)
 
-    def join_p(
-        self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, prev_margins, vertices, phi0, b0
-    ) -> np.ndarray:
+    def join_p(self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, vertices, phi0, b0) -> np.ndarray:
         return np.concatenate(
             [
                 [float(wheelbase)],
@@ -112,8 +110,7 @@ class Layout:
                 np.asarray(anchor, dtype=float),
                 [float(w_pos), float(w_theta)],
                 np.asarray(weights, dtype=float),
-                np.asarray(margins, dtype=float),
-                np.asarray(prev_margins, dtype=float),
+                np.asarray(margins, dtype=float).ravel(),
                 np.asarray(vertices, dtype=float).ravel(),
                 np.ravel(phi0),
                 np.ravel(b0),
@@ -176,10 +173,8 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     o += 2
     wt = {name: p[o + i] for i, name in enumerate(WEIGHT_NAMES)}
     o += len(WEIGHT_NAMES)
-    margins = p[o : o + N]
-    o += N
-    prev_margins = p[o : o + N]
-    o += N
+    margins = ca.reshape(p[o : o + npj], P, N)  # column t-1 = knot t
+    o += npj
     nv = N * P * V
     verts = ca.reshape(p[o : o + nv * 2], 2, nv)  # column (t*P + j)*V + m = vertex m, slot j, knot t+1
     o += nv * 2
@@ -193,7 +188,7 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     g_dyn = [ca.vec(X[:, 1:] - x_next)]  # column t = interval t
     weights_stage = ca.vertcat(wt["w_a"], wt["w_steer_rate"], wt["w_delta"], wt["w_v"])
     stage = dt * ca.sum2(stage_fn.map(N)(X[:, :N], U, weights_stage))
-    rows = sep_fn.map(N)(X[:, 1:], X[:, :N], PHI, B, S, margins.T, prev_margins.T, verts, cb)  # (P*(8+V), N)
+    rows = sep_fn.map(N)(X[:, 1:], X[:, :N], PHI, B, S, margins, verts, cb)  # (P * (8 + V), N)
     g_sep = [ca.vec(rows)]
     slack_cost = wt["w_slack"] * ca.sum1(ca.vec(S)) + wt["w_slack2"] * ca.sumsqr(S)
     plane_cost = wt["w_plane"] * (ca.sumsqr(PHI - PHI0) + ca.sumsqr(B - B0))
@@ -217,20 +212,18 @@ def _knot_functions(P: int, V: int, integrator: str, substeps: int):
     wst = ca.SX.sym("w", 4)
     stage_fn = ca.Function("stage", [x, u, wst], [wst[0] * u[0] ** 2 + wst[1] * u[1] ** 2 + wst[2] * x[4] ** 2 + wst[3] * x[3] ** 2])
     phi, b, sl = ca.SX.sym("phi", P), ca.SX.sym("b", P), ca.SX.sym("s", P)
-    x_prev, margin, margin_prev = ca.SX.sym("x_prev", NX), ca.SX.sym("margin"), ca.SX.sym("margin_prev")
+    x_prev, margin = ca.SX.sym("x_prev", NX), ca.SX.sym("margin", P)
     verts, cb = ca.SX.sym("verts", 2, P * V), ca.SX.sym("cb", 2, 4)
     body = [(cb[0, k], cb[1, k]) for k in range(4)]
     corners, corners_prev = footprint_corner_expr(x, body), footprint_corner_expr(x_prev, body)
     rows = []
     for j in range(P):
         vj = [(verts[0, j * V + m], verts[1, j * V + m]) for m in range(V)]
-        rows.extend(separation_rows(corners, phi[j], b[j], sl[j], margin, []))
+        rows.extend(separation_rows(corners, phi[j], b[j], sl[j], margin[j], []))
         # the same hyperplane also clears the previous knot's footprint: it then separates their
         # convex hull, which contains the swept footprint of the interval up to the arc sagitta
-        rows.extend(separation_rows(corners_prev, phi[j], b[j], sl[j], margin_prev, vj))
-    sep_fn = ca.Function(
-        "separation", [x, x_prev, phi, b, sl, margin, margin_prev, verts, cb], [ca.vertcat(*rows)]
-    )
+        rows.extend(separation_rows(corners_prev, phi[j], b[j], sl[j], margin[j], vj))
+    sep_fn = ca.Function("separation", [x, x_prev, phi, b, sl, margin, verts, cb], [ca.vertcat(*rows)])
     return step_fn, stage_fn, sep_fn
 
 

@@ -18,7 +18,6 @@ touching no obstacle). A failure there would be a bug; the result is then ``'tra
 
 from __future__ import annotations
 
-import math
 import time
 from typing import TYPE_CHECKING, Sequence
 
@@ -67,7 +66,8 @@ def knot_violations(scene: Scene, poses: np.ndarray) -> np.ndarray:
     return np.flatnonzero(bad)
 
 
-def sweep_violations(checker: SegmentChecker, traj: Trajectory, safety: float, start_clear: float, goal_clear: float) -> np.ndarray:
+def sweep_violations(checker: SegmentChecker, traj: Trajectory, safety: float, start_clear: float,
+                     goal_clear: float) -> np.ndarray:
     """Knots k at which the search's sweep rule fails on sample k or on the interval k -> k+1
     (intervals at constant steering are refined like search steps; blended ones are not)."""
     poses = traj.poses
@@ -124,7 +124,8 @@ def _rolling(scene, opt, search, head, tail0, lim, start_clear, goal_clear):
         traj = tr_head
         if tail:
             same = tail[0].direction == head[-1].direction
-            tr_tail = time_parametrize(end, tail, lim, knot_spacing=opt.knot_spacing, start_steer=float(tr_head.delta[-1]),
+            tr_tail = time_parametrize(end, tail, lim, knot_spacing=opt.knot_spacing,
+                                       start_steer=float(tr_head.delta[-1]),
                                        first_gear=int(tr_head.segment[-1]) + (0 if same else 1))
             traj = _join(tr_head, tr_tail)
         bad = sweep_violations(search.checker, traj, opt.safety_margin, start_clear, goal_clear)
@@ -149,7 +150,10 @@ def _gear_ranges(directions: np.ndarray) -> tuple[tuple[int, int], ...]:
 
 
 def build_result(scene: Scene, opt: HybridAStarOptions, search: "_Search", head: Sequence[Piece],
-                 tail: Sequence[Piece], message: str, expansions: int, t0: float, search_time: float) -> HybridAStarResult:
+                 tail: Sequence[Piece], message: str, expansions: int, t0: float,
+                 search_time: float) -> HybridAStarResult:
+    """The result of a successful search: ``head`` are the primitives, ``tail`` the analytic
+    expansion (see the module docstring for the trajectory)."""
     head, tail = merge_pieces(head), merge_pieces(tail)
     pieces = merge_pieces(list(head) + list(tail))
     start = scene.start.as_array()
@@ -167,9 +171,10 @@ def build_result(scene: Scene, opt: HybridAStarOptions, search: "_Search", head:
             bad = knot_violations(scene, traj.poses)
         if len(bad):
             k = int(bad[0])
+            where = tuple(np.round(traj.poses[k], 3).tolist())
             return HybridAStarResult(False, "trajectory_failed",
-                                     f"internal error: trajectory knot {k} at {tuple(np.round(traj.poses[k], 3))} is in "
-                                     f"collision ({len(bad)} knots); please report", expansions=expansions,
+                                     f"internal error: trajectory knot {k} at {where} is in collision "
+                                     f"({len(bad)} knots); please report", expansions=expansions,
                                      time=time.perf_counter() - t0, search_time=search_time)
     samp = sample_pieces(start, pieces, opt.collision_step)
     if pieces:
@@ -185,7 +190,7 @@ def build_result(scene: Scene, opt: HybridAStarOptions, search: "_Search", head:
 
 
 def gear_grounded_segments(scene: Scene, trajectory: Trajectory) -> list[GroundedSegment]:
-    """One :class:`GroundedSegment` per gear of an HA* trajectory, for :func:`parkmind.validation.validate`.
+    """One :class:`GroundedSegment` per gear of an HA* trajectory (for :func:`parkmind.validation.validate`).
 
     Intermediate segments end where the trajectory changes gear: their anchor is that knot with a
     zero-size terminal region (the search has no anchors of its own); the last one is the goal.

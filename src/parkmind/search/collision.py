@@ -9,8 +9,9 @@ the segment's normal are computed in numpy for all (pose, segment) pairs at once
 is a **lower bound** of the Euclidean distance between the solid footprint F(p) and the boundary
 of W \\ O (for convex sets the projection gap on any unit axis is at most their distance), and
 ``lb <= 0`` iff F(p) meets some edge (these three axes are complete for a rectangle and a segment).
-The bound is exact when the closest feature pair is edge-vertex or parallel edges and at worst a
-factor sqrt(2) low for corner-to-corner configurations: conservative, never optimistic.
+The gap alone can be up to a factor sqrt(2) low (corner-to-corner), so for free poses every pair
+whose gap lies in (0, cap) gets its exact rectangle-segment distance instead: below ``cap``, ``lb``
+is then the exact clearance (never optimistic in any case).
 
 Why edges suffice: the search only moves continuously from the start pose, which is checked to
 lie in C_free exactly (shapely). A continuous motion cannot enter an obstacle or leave W without
@@ -43,6 +44,7 @@ from parkmind.search.pieces import advance
 
 CLEARANCE_CAP = 1.0  # [m] default clip of the clearances (the planner uses what its sweep rule needs)
 BUCKET_SIZE = 1.0  # [m] side of the coarse cells that pre-select nearby segments
+BUCKET_CHUNK = 4096  # [-] buckets per vectorised distance computation (memory)
 REFINE_LEVELS = 3  # [-] recursive refinements of a step that fails the sweep rule
 REFINE_SPLIT = 4  # [-] sub-steps per refinement (finest step = step / 4**3)
 
@@ -83,7 +85,8 @@ class SegmentChecker:
     reference point of the poses tested with :meth:`near` (e.g. the primitive length).
     """
 
-    def __init__(self, scene: Scene, *, reach: float = 0.0, cap: float = CLEARANCE_CAP, bucket: float = BUCKET_SIZE):
+    def __init__(self, scene: Scene, *, reach: float = 0.0, cap: float = CLEARANCE_CAP,
+                 bucket: float = BUCKET_SIZE):
         veh: VehicleParams = scene.vehicle
         self.vehicle = veh
         self.cap = float(cap)
@@ -108,9 +111,11 @@ class SegmentChecker:
         cx = self.origin[0] + bucket * (np.arange(self.nbx) + 0.5)
         cy = self.origin[1] + bucket * (np.arange(self.nby) + 0.5)
         gx, gy = np.meshgrid(cx, cy, indexing="ij")
-        d = point_segment_distance(gx.ravel(), gy.ravel(), self.seg)
-        close = d <= radius
-        self._buckets = [np.flatnonzero(row) for row in close]
+        gx, gy = gx.ravel(), gy.ravel()
+        self._buckets: list[np.ndarray] = []
+        for i in range(0, len(gx), BUCKET_CHUNK):  # bounded memory for large scenes
+            close = point_segment_distance(gx[i : i + BUCKET_CHUNK], gy[i : i + BUCKET_CHUNK], self.seg) <= radius
+            self._buckets += [np.flatnonzero(row) for row in close]
         self._all = np.arange(len(self.seg))
 
     # -- segment selection ----------------------------------------------------------------------
@@ -163,7 +168,8 @@ class SegmentChecker:
         seg_proj = self.n_dot_a[idx] - (nx * px + ny * py)  # n . (a - p)
         gap_n = np.abs(seg_proj - self.center_offset * nu) - (self.half_len * np.abs(nu) + hw * np.abs(nv))
         np.maximum(gap, gap_n, out=gap)
-        near = (gap > 0.0) & (gap < self.cap)
+        # exact distances only where they can change the result: free poses, gaps below the clip
+        near = (gap > 0.0) & (gap < self.cap) & (gap.min(axis=1) > 0.0)[:, None]
         if np.any(near):
             gap[near] = self._exact(au[near], av[near], bu[near], bv[near])
         return np.minimum(gap.min(axis=1), self.cap)

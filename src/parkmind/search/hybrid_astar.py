@@ -10,11 +10,13 @@ obstacle-free Reeds–Shepp length (OMPL) and the obstacle-aware 2-D grid distan
 (:class:`~parkmind.search.grid.HolonomicHeuristic`).
 
 Analytic expansion: from an expanded node the ``analytic_candidates`` shortest Reeds–Shepp paths
-to the goal are sampled and checked like primitives (shortest first), every ``N = clamp(ceil(h_RS / analytic_scale), 1, analytic_interval)``
-expansions; the first collision-free one ends the search, so the path ends exactly at the goal.
+to the goal are sampled and checked like primitives (shortest first), every
+``N = clamp(ceil(h_RS / analytic_scale), 1, analytic_interval)`` expansions; the first
+collision-free one ends the search, so the path ends exactly at the goal.
 
-Running out of ``time_budget`` or ``max_expansions`` gives status ``'budget_exhausted'``; an
-empty open list ``'no_path'`` (also when the 2-D heuristic already shows the goal unreachable).
+Running out of ``time_budget`` (counted from the call, set-up included) or ``max_expansions``
+gives status ``'budget_exhausted'``; an empty open list ``'no_path'`` (also when the 2-D heuristic
+already shows the goal unreachable).
 """
 
 from __future__ import annotations
@@ -30,18 +32,22 @@ from parkmind.search.assemble import build_result, exact_clearance
 from parkmind.search.collision import SegmentChecker, motions_ok
 from parkmind.search.grid import HolonomicHeuristic, StateGrid
 from parkmind.search.options import HybridAStarOptions, HybridAStarResult
-from parkmind.search.pieces import Piece, advance, make_piece, rs_pieces, sample_pieces
+from parkmind.search.pieces import Piece, advance, compose, make_piece, rs_pieces, sample_pieces
 from parkmind.search.reeds_shepp import OmplReedsShepp, reeds_shepp_paths
 
-
 CAP_MARGIN = 0.05  # [m] clearance clip above the largest slack the sweep rule can need
-SHOT_STRIDE = 8  # [-] analytic expansions are first screened on samples 8 collision steps apart
+SHOT_STRIDE = 8  # [-] analytic expansions are first screened on every 8th collision sample
+# A collision-free Reeds-Shepp path is an obstacle-avoiding path of the reference point, so its
+# length is at least about the 2-D grid distance h_hol (which overestimates by <= 8 % plus cell
+# offsets): words shorter than (h_hol - SHOT_HOL_SLACK) / SHOT_HOL_FACTOR are not even sampled.
+SHOT_HOL_FACTOR = 1.15  # [-]
+SHOT_HOL_SLACK = 1.0  # [m]
 
 
 class _Primitives:
     """Body-frame samples of the 2 * n_steer motion primitives and their base costs."""
 
-    def __init__(self, scene: Scene, opt: HybridAStarOptions, checker: SegmentChecker):
+    def __init__(self, scene: Scene, opt: HybridAStarOptions):
         veh = scene.vehicle
         self.max_steer = veh.max_steer
         steers = np.linspace(-veh.max_steer, veh.max_steer, opt.n_steer)
@@ -73,16 +79,16 @@ class _Search:
         self.goal = scene.goal.as_array()
         self.radius = veh.min_turning_radius
         # clearances above what the sweep rule can ask for never matter: clip them there
-        worst_step = max(opt.collision_step, opt.knot_spacing) * (1.0 + veh.circumradius / veh.min_turning_radius)
-        cap = opt.safety_margin + worst_step + CAP_MARGIN
+        worst_step = max(opt.collision_step, opt.knot_spacing)
+        cap = opt.safety_margin + worst_step * (1.0 + veh.circumradius / veh.min_turning_radius) + CAP_MARGIN
         self.checker = SegmentChecker(scene, reach=opt.primitive_length, cap=cap)
-        self.prims = _Primitives(scene, opt, self.checker)
+        self.prims = _Primitives(scene, opt)
         self.grid = StateGrid(scene, opt.xy_resolution, opt.heading_bins)
         self.holo = HolonomicHeuristic(scene, scene.goal, opt.xy_resolution)
         self.rs = OmplReedsShepp(self.radius)
         self.start_clear, self.goal_clear = start_clear, goal_clear
         self.r_goal = min(opt.safety_margin, goal_clear)
-        # every swept pose the sweep rule accepts keeps at least this clearance (start/goal may be closer)
+        # every swept pose the sweep rule accepts keeps this clearance (start/goal may be closer)
         self.r_floor = min(opt.safety_margin, start_clear, goal_clear)
         self.root_slack = start_clear - min(opt.safety_margin, start_clear)
         # node storage (parallel lists)
@@ -92,10 +98,12 @@ class _Search:
         self.prim: list[int] = []
         self.slack: list[float] = []
         self.h_rs: list[float] = []
+        self.h_hol: list[float] = []
         self.key: list[int] = []
 
-    def _add(self, pose, g, parent, prim, slack, h_rs, key) -> int:
+    def _add(self, pose, g, parent, prim, slack, h_rs, h_hol, key) -> int:
         self.key.append(key)
+        self.h_hol.append(h_hol)
         self.pose.append(pose)
         self.g.append(g)
         self.parent.append(parent)
@@ -109,17 +117,19 @@ class _Search:
         ``analytic_candidates`` shortest words that passes), or None."""
         veh, opt = self.scene.vehicle, self.opt
         start = self.pose[node]
+        shortest_possible = (self.h_hol[node] - SHOT_HOL_SLACK) / SHOT_HOL_FACTOR
         for path in reeds_shepp_paths(start, self.goal, self.radius, limit=opt.analytic_candidates):
+            if path.length < shortest_possible:
+                continue  # must cut through obstacles (see SHOT_HOL_FACTOR)
             pieces = rs_pieces(path, veh.max_steer, veh.wheelbase)
             if not pieces:
                 return []
-            coarse = sample_pieces(start, pieces, SHOT_STRIDE * opt.collision_step).poses[1:]
-            idx = self.checker.in_box(*coarse[:, :2].min(axis=0) - SHOT_STRIDE * opt.collision_step,
-                                      *coarse[:, :2].max(axis=0) + SHOT_STRIDE * opt.collision_step)
-            if np.any(self.checker.lower_bounds(coarse, idx) < self.r_floor):
-                continue  # cheap rejection on coarse samples (none of them can be accepted later)
             samp = sample_pieces(start, pieces, opt.collision_step)
             poses = samp.poses[1:]
+            coarse = poses[SHOT_STRIDE - 1 :: SHOT_STRIDE]
+            idx = self.checker.in_box(*poses[:, :2].min(axis=0), *poses[:, :2].max(axis=0))
+            if np.any(self.checker.lower_bounds(coarse, idx) < self.r_floor):
+                continue  # cheap rejection on coarse samples (none of them can be accepted later)
             lb = self.checker.lower_bounds(poses, idx)
             lb[-1] = max(lb[-1], self.goal_clear)
             r = np.full(len(lb), opt.safety_margin)
@@ -133,17 +143,18 @@ class _Search:
                 return pieces
         return None
 
-    def run(self):
-        """Returns ``(status, message, (head pieces, Reeds-Shepp tail pieces) or None, expansions)``."""
+    def run(self, t0: float):
+        """Search with the budget counted from ``t0`` (``time.perf_counter``). Returns
+        ``(status, message, (head pieces, Reeds-Shepp tail pieces) or None, expansions)``."""
         opt, prims, grid = self.opt, self.prims, self.grid
-        t0 = time.perf_counter()
         start = self.scene.start.as_array()
         h_hol0 = float(self.holo(np.array([start[0]]), np.array([start[1]]))[0])
         if not math.isfinite(h_hol0):
-            return "no_path", "the goal is unreachable even for the inscribed disc of the footprint (2-D grid search)", None, 0
+            why = "the goal is unreachable even for the inscribed disc of the footprint (2-D grid search)"
+            return "no_path", why, None, 0
         h0 = self.rs.distance(start, self.goal)
         root_key = int(grid.keys(start[None, :])[0])
-        root = self._add(start, 0.0, -1, -1, self.root_slack, h0, root_key)
+        root = self._add(start, 0.0, -1, -1, self.root_slack, h0, h_hol0, root_key)
         open_heap = [(opt.heuristic_weight * max(h0, h_hol0), 0, root)]
         best_g: dict[int, float] = {root_key: 0.0}
         closed: set[int] = set()
@@ -158,7 +169,8 @@ class _Search:
             expansions += 1
             since_shot += 1
             if time.perf_counter() - t0 > opt.time_budget:
-                return "budget_exhausted", f"time budget of {opt.time_budget} s exhausted after {expansions} expansions", None, expansions
+                why = f"time budget of {opt.time_budget} s exhausted after {expansions} expansions"
+                return "budget_exhausted", why, None, expansions
             if expansions > opt.max_expansions:
                 return "budget_exhausted", f"expansion budget of {opt.max_expansions} exhausted", None, expansions - 1
             every = min(opt.analytic_interval, max(1, math.ceil(self.h_rs[node] / opt.analytic_scale)))
@@ -168,7 +180,7 @@ class _Search:
                 if tail is not None:
                     return "found", f"found after {expansions} expansions", (self._pieces(node), tail), expansions
             # children
-            world = _compose_many(pose, prims.rel)
+            world = compose(pose, prims.rel)
             m, n = world.shape[:2]
             edges = self.checker.near(pose[0], pose[1])
             lb = self.checker.lower_bounds(world.reshape(-1, 3), edges).reshape(m, n)
@@ -193,10 +205,11 @@ class _Search:
                     continue
                 best_g[k] = g
                 h_rs = self.rs.distance(child[j], self.goal)
-                c = self._add(child[j], g, node, int(j), float(slack[j, -1]), h_rs, k)
+                c = self._add(child[j], g, node, int(j), float(slack[j, -1]), h_rs, float(hh[j]), k)
                 heapq.heappush(open_heap, (g + w * max(h_rs, hh[j]), counter, c))
                 counter += 1
-        return "no_path", f"open list exhausted after {expansions} expansions: no path at this resolution", None, expansions
+        why = f"open list exhausted after {expansions} expansions: no path at this resolution"
+        return "no_path", why, None, expansions
 
     def _pieces(self, node: int) -> list[Piece]:
         out = []
@@ -204,15 +217,6 @@ class _Search:
             out.append(self.prims.pieces[self.prim[node]])
             node = self.parent[node]
         return out[::-1]
-
-
-def _compose_many(base: np.ndarray, rel: np.ndarray) -> np.ndarray:
-    c, s = math.cos(base[2]), math.sin(base[2])
-    out = np.empty_like(rel)
-    out[..., 0] = base[0] + c * rel[..., 0] - s * rel[..., 1]
-    out[..., 1] = base[1] + s * rel[..., 0] + c * rel[..., 1]
-    out[..., 2] = base[2] + rel[..., 2]
-    return out
 
 
 def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOptions()) -> HybridAStarResult:
@@ -232,9 +236,10 @@ def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOpt
         return HybridAStarResult(False, "goal_in_collision", f"goal pose is not collision-free: {why}",
                                  time=time.perf_counter() - t0)
     search = _Search(scene, options, start_clear, goal_clear)
-    status, message, pieces, expansions = search.run()
+    status, message, pieces, expansions = search.run(t0)
     search_time = time.perf_counter() - t0
     if pieces is None:
-        return HybridAStarResult(False, status, message, expansions=expansions, time=search_time, search_time=search_time)
+        return HybridAStarResult(False, status, message, expansions=expansions, time=search_time,
+                                 search_time=search_time)
     head, tail = pieces
     return build_result(scene, options, search, head, tail, message, expansions, t0, search_time)

@@ -82,7 +82,8 @@ class HybridAStarOptions:
             isinstance(self.speed_limit, (int, float)) and not isinstance(self.speed_limit, bool)
             and math.isfinite(self.speed_limit) and self.speed_limit > 0.0
         ):
-            raise ValueError(f"HybridAStarOptions.speed_limit must be None or a number > 0 [m/s], got {self.speed_limit!r}")
+            raise ValueError(
+                f"HybridAStarOptions.speed_limit must be None or a number > 0 [m/s], got {self.speed_limit!r}")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> "HybridAStarOptions":

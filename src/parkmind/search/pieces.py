@@ -41,9 +41,10 @@ def advance(poses: np.ndarray, sigma, kappa) -> np.ndarray:
     p = np.asarray(poses, dtype=float)
     sigma = np.asarray(sigma, dtype=float)
     u = np.asarray(kappa, dtype=float) * sigma
-    half = 0.5 * u
-    sinc = np.sinc(u / np.pi)  # sin(u) / u
-    cosc = np.sin(half) * np.sinc(half / np.pi)  # (1 - cos u) / u
+    zero = u == 0.0
+    u_safe = np.where(zero, 1.0, u)
+    sinc = np.where(zero, 1.0, np.sin(u) / u_safe)  # sin(u) / u
+    cosc = 2.0 * np.sin(0.5 * u) ** 2 / u_safe  # (1 - cos u) / u, no cancellation; 0 at u = 0
     c0, s0 = np.cos(p[..., 2]), np.sin(p[..., 2])
     shape = np.broadcast_shapes(p.shape[:-1], sigma.shape, u.shape)
     out = np.empty(shape + (3,))

@@ -260,7 +260,8 @@ def reeds_shepp_path(q0: Sequence[float], q1: Sequence[float], radius: float) ->
     return _to_path(*best, radius)
 
 
-def reeds_shepp_paths(q0: Sequence[float], q1: Sequence[float], radius: float, limit: int | None = None) -> list[RSPath]:
+def reeds_shepp_paths(q0: Sequence[float], q1: Sequence[float], radius: float,
+                     limit: int | None = None) -> list[RSPath]:
     """All admissible candidate paths of the 48 words, shortest first (the first is
     :func:`reeds_shepp_path`); candidates of equal length and word are listed once. ``limit``
     keeps only the shortest ones. The analytic expansion tries several: in tight spaces the

@@ -44,6 +44,7 @@ from parkmind.search.pieces import Piece, advance
 from parkmind.trajectory import Trajectory
 
 INTEGRATION_STEP = 0.01  # [s] largest RK4 substep of the rolling-transition integration
+STANDSTILL = 1e-3  # [s] duration of the two-knot trajectory of an empty path
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,10 +86,10 @@ class _Knots:
         self.delta = float(target)
 
     def finish(self) -> Trajectory:
-        rows = self.rows + [[self.t, *self.pose, self.v, self.delta, *(self.rows[-1][6:8] if self.rows else (0.0, 0.0)),
-                             self.rows[-1][8] if self.rows else 0]]
-        if len(rows) == 1:  # nothing to drive: stand still for one knot interval
-            rows = [[0.0, *self.pose, 0.0, self.delta, 0.0, 0.0, 0], [1e-3, *self.pose, 0.0, self.delta, 0.0, 0.0, 0]]
+        if not self.rows:  # nothing to drive: stand still for one knot interval
+            self.add(STANDSTILL, 0.0, 0.0, 0)
+        last = self.rows[-1]
+        rows = self.rows + [[self.t, *self.pose, self.v, self.delta, last[6], last[7], last[8]]]  # controls repeat
         arr = np.array(rows, dtype=float)
         cols = {name: arr[:, i] for i, name in enumerate(("t", "x", "y", "theta", "v", "delta", "a", "steer_rate"))}
         return Trajectory(**cols, segment=arr[:, 8].astype(int))
@@ -154,7 +155,8 @@ def _rk4_interval(z: list[float], a: float, rate: float, dt: float, wheelbase: f
     return q
 
 
-def _drive_run(kn: _Knots, pieces: Sequence[Piece], lim: Limits, knot_spacing: float, blend_length: float, gear: int) -> None:
+def _drive_run(kn: _Knots, pieces: Sequence[Piece], lim: Limits, knot_spacing: float, blend_length: float,
+               gear: int) -> None:
     direction = pieces[0].direction
     s, v, kappa = _run_profile(pieces, lim, knot_spacing, blend_length)
     delta = np.arctan(lim.wheelbase * kappa)
@@ -166,14 +168,14 @@ def _drive_run(kn: _Knots, pieces: Sequence[Piece], lim: Limits, knot_spacing: f
     exact = len(pieces) == 1
     if exact:
         poses = advance(kn.pose, direction * s, pieces[0].curvature)
-    z = [*kn.pose, 0.0, float(delta[0])]
     for k in range(len(ds)):
         kn.v, kn.delta = direction * float(v[k]), float(delta[k])
         kn.add(float(dt[k]), direction * float(acc[k]), float(rate[k]), gear)
         if exact:
             kn.pose = poses[k + 1]
         else:
-            z = _rk4_interval([*kn.pose, kn.v, kn.delta], direction * float(acc[k]), float(rate[k]), float(dt[k]), lim.wheelbase)
+            z = _rk4_interval([*kn.pose, kn.v, kn.delta], direction * float(acc[k]), float(rate[k]), float(dt[k]),
+                              lim.wheelbase)
             kn.pose = np.array(z[:3])
     kn.v, kn.delta = 0.0, float(delta[-1])
 
@@ -219,9 +221,3 @@ def time_parametrize(
         _drive_run(kn, [pieces[j] for j in run], limits, knot_spacing, blend_length, first_gear + g)
     return kn.finish()
 
-
-def switch_index(pieces: Sequence[Piece], s_along: float) -> int:
-    """Index i of the switch (between piece i and i+1) nearest before arc length ``s_along``."""
-    ends = np.cumsum([p.length for p in pieces])
-    i = int(np.searchsorted(ends, s_along, side="right")) - 1
-    return max(0, min(i, len(pieces) - 2))

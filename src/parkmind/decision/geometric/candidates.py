@@ -26,7 +26,7 @@ description used in rationales. Nothing here connects candidates; see :mod:`.pla
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,6 +37,8 @@ from parkmind.scene.scene import Scene
 
 BACKOFF = 0.40  # [m] a "drive until blocked" pose is taken this far before the blocking point
 SWING_BACKOFF = 0.25  # [-] back-and-forth moves back off this fraction of their length (at most BACKOFF)
+SPREAD = 0.75  # [m] beam poses of a back-and-forth level are at least this far apart (or differ in heading)
+SWING_MIN_HALF = 1.0  # [m] a back-and-forth move also offers its halfway pose when that is this far out
 DEDUP_POSITION = 0.30  # [m] candidates closer than this ...
 DEDUP_HEADING = math.radians(8.0)  # [rad] ... and with headings closer than this are merged
 OPEN_DEDUP_POSITION = 1.0  # [m] open-area poses: spread at least this far apart ...
@@ -52,8 +54,10 @@ class Candidate:
     clearance: float  # [m] approximate footprint clearance (SDF)
     openness: float  # [m] free-space distance at the footprint centre
     depth: int = 0  # rollout moves from the root (0 for open-area poses)
-    root_gear: int = 0  # gear of the first move out of the root (time-forward for the start side)
+    root_gear: int = 0  # gear of the first move out of the root (as driven out of the root)
     note: str = ""  # how it was made, in words
+    gear: int = 0  # gear of the last move that made it (as driven out of the root)
+    travel: float = 0.0  # [m] rough cost of reaching it from the root (lengths + gear changes)
 
     @property
     def array(self) -> np.ndarray:
@@ -103,7 +107,7 @@ class CandidateBuilder:
         out = []
         if straight > 0.0:
             line = arc_poses(root, direction, 0.0, straight, o.rollout_step)
-            n = _free_prefix(self.free, line, o.edge_margin, relief)
+            n = _free_prefix(self.free, line, o.swing_margin, relief)
             if n < len(line):
                 return out  # the straight itself is blocked; a shorter straight covers this
             base = line[-1]
@@ -117,7 +121,7 @@ class CandidateBuilder:
         if turn_len <= o.rollout_step:
             return out
         full = arc_poses(base, direction, kappa, turn_len, o.rollout_step)
-        n = _free_prefix(self.free, full, o.edge_margin, max(relief - straight, 0.0))
+        n = _free_prefix(self.free, full, o.swing_margin, max(relief - straight, 0.0))
         if n <= 1:
             return out
         arc = full[:n]
@@ -151,7 +155,8 @@ class CandidateBuilder:
         return out
 
     def _swing(self, root: np.ndarray, direction: int, kappa: float, relief: float):
-        """One "drive until blocked" move (full/partial lock or straight) for the back-and-forth tree."""
+        """One "drive until blocked" move (full/partial lock or straight) for the back-and-forth
+        tree: the pose shortly before the blocking point and the one halfway, with descriptions."""
         o = self.o
         length = o.rollout_max_length if kappa == 0.0 else min(o.rollout_max_length, o.rollout_max_turn / abs(kappa))
         arc = arc_poses(root, direction, kappa, length, o.swing_step)
@@ -160,18 +165,24 @@ class CandidateBuilder:
         back = int(round(min(BACKOFF, SWING_BACKOFF * travelled) / o.swing_step)) if n < len(arc) else 0
         i = n - 1 - back
         if i <= 0:
-            return None
+            return []
         gear = "forward" if direction > 0 else "reverse"
         side = "straight" if kappa == 0.0 else ("left" if kappa * direction > 0 else "right")
-        travelled = i * length / (len(arc) - 1)
-        return arc[i].copy(), f"{gear} {travelled:.1f} m {side}"
+        step = length / (len(arc) - 1)
+        out = [(arc[i].copy(), f"{gear} {i * step:.1f} m {side}", i * step)]
+        half = i // 2
+        if half * step >= SWING_MIN_HALF and abs(kappa) >= 0.99 * self.kmax:
+            out.append((arc[half].copy(), f"{gear} {half * step:.1f} m {side}", half * step))
+        return out
 
-    def tree(self, root, source: str, gears=(1, -1), depth: int = 1) -> list[Candidate]:
+    def tree(self, root, source: str, gears=(1, -1), depth: int = 1, rank=None) -> list[Candidate]:
         """Rollouts out of ``root`` in ``gears`` (first move), then ``depth - 1`` back-and-forth
-        levels from the most open poses."""
+        levels (alternating gears) from the ``swing_beam`` best poses of the previous level:
+        lowest ``rank(poses (N, 3)) -> (N,)`` (e.g. a lower bound of the cost to the other end of
+        the task), else the most open."""
         o = self.o
         root = np.asarray(root, dtype=float)
-        relief = 1.0 + o.edge_margin * 10.0  # [m] the root may be tight: leave it first
+        relief = 1.0  # [m] the root may be tight: near it only C_free is required
         out: list[Candidate] = []
         kappas = [0.0] + [sgn * f * self.kmax for f in o.rollout_curvatures for sgn in (1.0, -1.0)]
         for gear in gears:
@@ -180,34 +191,45 @@ class CandidateBuilder:
                     if kappa == 0.0 and straight > 0.0:
                         continue
                     for pose, note in self._rollout(root, gear, straight, kappa, relief):
-                        out.append(self.make(pose, source, 1, gear, note))
-        frontier = [c for c in out]
-        swing_kappas = [self.kmax, -self.kmax, 0.5 * self.kmax, -0.5 * self.kmax, 0.0]
+                        c = self.make(pose, source, 1, gear, note, gear)
+                        out.append(replace(c, travel=float(np.hypot(*(pose[:2] - root[:2])))))
+        frontier = list(out)
+        # curvatures whose arcs are exactly the segment OCP's Dubins guesses (radius factors x R_min)
+        swing_kappas = [0.0] + [sgn * self.kmax / f for f in o.radius_factors[:2] for sgn in (1.0, -1.0)]
         for level in range(2, depth + 1):
-            # most open poses of the last level, spread out, continue in the opposite gear
-            frontier = _spread(sorted(frontier, key=lambda c: (-round(c.openness, 2), c.depth)), o.swing_beam, 0.3)
+            if not frontier:
+                break
+            # half of the beam: closest to the other end of the task (a lower bound of the rest of
+            # the way, greedy); the other half: the most open poses (room for the next swing)
+            ids = np.arange(len(frontier))
+            openness = -np.array([c.openness for c in frontier])
+            by_open = [frontier[i] for i in np.lexsort((ids, np.round(openness, 3)))]
+            if rank is not None:
+                score = np.asarray(rank(np.array([c.pose for c in frontier])), dtype=float)
+                by_rank = [frontier[i] for i in np.lexsort((ids, np.round(score, 3)))]
+                first = _spread(by_rank, (o.swing_beam + 1) // 2, SPREAD)
+                frontier = first + [c for c in _spread(by_open, o.swing_beam, SPREAD)
+                                    if c not in first][: o.swing_beam - len(first)]
+            else:
+                frontier = _spread(by_open, o.swing_beam, SPREAD)
             nxt: list[Candidate] = []
             for c in frontier:
-                last_gear = c.root_gear if level == 2 else _last_gear(c)
-                gear = -last_gear
+                gear = -c.gear
                 for kappa in swing_kappas:
-                    res = self._swing(c.array, gear, kappa, 0.0)
-                    if res is None:
-                        continue
-                    pose, note = res
-                    cand = self.make(pose, source, level, c.root_gear, f"{c.note}; {note}")
-                    nxt.append(cand)
+                    for pose, note, length in self._swing(c.array, gear, kappa, 0.0):
+                        child = self.make(pose, source, level, c.root_gear, f"{c.note}; {note}", gear)
+                        nxt.append(replace(child, travel=c.travel + length + o.gear_change_cost))
             out.extend(nxt)
             frontier = nxt
         return [c for c in out if c.clearance >= (o.anchor_margin if c.depth == 1 else o.swing_margin)]
 
-    def make(self, pose, source: str, depth: int = 0, gear: int = 0, note: str = "") -> Candidate:
+    def make(self, pose, source: str, depth: int = 0, root_gear: int = 0, note: str = "", gear: int = 0) -> Candidate:
         """A candidate at ``pose`` with its clearance and openness measured."""
         clear = float(self.free.clearance(pose[None])[0])
         center = pose[:2] + self.scene.vehicle.center_offset * np.array([math.cos(pose[2]), math.sin(pose[2])])
         openness = float(self.free.openness(center))
         return Candidate((float(pose[0]), float(pose[1]), float(wrap_angle(pose[2]))), source, clear, openness,
-                         depth, gear, note)
+                         depth, root_gear, note, gear)
 
     # -- open area -----------------------------------------------------------------------------------
     def open_area(self) -> list[Candidate]:
@@ -252,11 +274,6 @@ class CandidateBuilder:
             kp = np.vstack([kp, poses[i]])
         return [Candidate(tuple(float(v) for v in poses[i]), "open", float(clear[i]), float(openness[i]), 0, 0,
                           f"open area, {openness[i]:.1f} m from the nearest obstacle or wall") for i in kept]
-
-
-def _last_gear(c: Candidate) -> int:
-    last = c.note.rsplit(";", 1)[-1].strip()
-    return 1 if last.startswith("forward") else -1
 
 
 def _spread(cands: list[Candidate], count: int, min_distance: float) -> list[Candidate]:

@@ -26,12 +26,13 @@ from typing import Any, Mapping
 import numpy as np
 
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
+from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.planner import GOAL, CandidatePlan, EdgeCache, Graph, Planner
+from parkmind.decision.geometric.planner import GOAL, START, CandidatePlan, EdgeCache, Graph, Planner
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
 from parkmind.errors import ConfigError, ParkmindError
@@ -52,6 +53,7 @@ class SceneModel:
     side_axis: np.ndarray  # unit vector: "beyond the goal" seen from the start
     counts: dict[str, int]
     build_time: float  # [s]
+    from_start: GoalDistance  # free-space distance from the start (heuristic of the search from the goal)
 
 
 class GeometricDecider(Decider):
@@ -84,13 +86,26 @@ class GeometricDecider(Decider):
         t0 = time.perf_counter()
         free = FreeSpace(scene, o.sdf_resolution)
         builder = CandidateBuilder(scene, free, o)
-        goal_side = builder.tree(scene.goal.as_array(), "goal", depth=o.swing_depth)
-        start_side = builder.tree(scene.start.as_array(), "start", depth=2)
+        ground = GoalDistance(free, scene.goal.as_array()[:2])
+        from_start = GoalDistance(free, scene.start.as_array()[:2])
+        r_min = scene.vehicle.min_turning_radius
+        # each side's back-and-forth tree grows towards the other end of the task: ranked by the
+        # shorter single-gear Dubins distance (either direction; obstacles ignored) to it, or the
+        # free-space distance if that is larger
+        def towards(end: np.ndarray, field: GoalDistance):
+            def rank(poses: np.ndarray) -> np.ndarray:
+                one_gear = np.minimum(dubins.shortest(end[None], poses, r_min)[0], dubins.shortest(poses, end[None], r_min)[0])
+                return np.maximum(one_gear, field.distance(poses[:, :2]))
+            return rank
+
+        to_start = towards(scene.start.as_array(), from_start)
+        to_goal = towards(scene.goal.as_array(), ground)
+        goal_side = builder.tree(scene.goal.as_array(), "goal", depth=o.swing_depth, rank=to_start)
+        start_side = builder.tree(scene.start.as_array(), "start", depth=o.start_depth, rank=to_goal)
         open_area = builder.open_area()
         cands = deduplicate(goal_side + start_side + open_area)[: o.max_nodes]
-        start = builder.make(scene.start.as_array(), "start", 0, 0, "the start pose")
-        goal = builder.make(scene.goal.as_array(), "goal", 0, 0, "the goal pose")
-        ground = GoalDistance(free, scene.goal.as_array()[:2])
+        start = builder.make(scene.start.as_array(), "start", note="the start pose")
+        goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
         graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
         connector = Connector(free, o.radius_factors, o.sample_spacing)
         heading = np.array([math.cos(scene.start.theta), math.sin(scene.start.theta)])
@@ -101,7 +116,8 @@ class GeometricDecider(Decider):
             axis = to_goal / np.hypot(*to_goal)
         counts = {"goal": sum(c.source == "goal" for c in cands), "start": sum(c.source == "start" for c in cands),
                   "open": sum(c.source == "open" for c in cands)}
-        model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts, time.perf_counter() - t0)
+        model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
+                           time.perf_counter() - t0, from_start)
         self._models[scene] = model
         return model
 
@@ -114,15 +130,22 @@ class GeometricDecider(Decider):
             rules = read_rules(tuple(context.knowledge), scene)
             rev = Reviser(scene, m.free, o).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
-            planner = Planner(graph, m.cache, o, rules.constraints, rev.penalties, m.side_axis)
-            plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
-            tried = [f"strict search ({o.edge_margin:.2f} m margin): {stats.status}, {stats.expansions} states, "
-                     f"{stats.edges_evaluated} connections tested, {stats.time:.2f} s"]
-            if plan is None:
-                plan, stats = planner.search(relaxed=True, deadline=time.perf_counter() + o.time_budget)
-                tried.append(f"relaxed search ({o.relaxed_margin:.2f} m margin, colliding guesses priced): "
-                             f"{stats.status}, {stats.expansions} states, {stats.edges_evaluated} connections, "
-                             f"{stats.time:.2f} s")
+            # grow the search from the more confined end (fewer connections to test there)
+            backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
+            plan, tried, planner = None, [], None
+            exhausted = False
+            for relaxed, back in ((False, backward), (False, not backward), (True, backward)):
+                if exhausted and not relaxed:
+                    continue  # the strict search saw every plan the candidates allow: none
+                planner = Planner(graph, m.cache, o, rules.constraints, rev.penalties, m.side_axis, back, m.from_start)
+                plan, stats = planner.search(relaxed=relaxed, deadline=time.perf_counter() + o.time_budget)
+                label = (f"relaxed search ({o.relaxed_margin:.2f} m margin, colliding guesses priced)" if relaxed
+                         else f"strict search ({o.edge_margin:.2f} m margin)")
+                tried.append(f"{label}, {'from the goal' if back else 'from the start'}: {stats.status}, "
+                             f"{stats.expansions} states, {stats.edges_evaluated} connections tested, {stats.time:.2f} s")
+                if plan is not None:
+                    break
+                exhausted = exhausted or stats.status == "exhausted"
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "

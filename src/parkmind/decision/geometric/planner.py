@@ -35,7 +35,7 @@ import heapq
 import itertools
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import ompl.base as ob
@@ -43,10 +43,26 @@ import ompl.base as ob
 from parkmind.decision.geometric.candidates import Candidate
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.reach import OMPL_BOUND, Connector, HotSpot, Reach
+from parkmind.decision.geometric.reach import OMPL_BOUND, Connector, HotSpot, Reach, point_rect_distance
 from parkmind.scene.pose import wrap_angle
 
 START, GOAL = 0, 1  # node indices of the start and the goal in every graph
+
+
+def rs_distance(a, poses: np.ndarray, r_min: float) -> np.ndarray:
+    """Reeds-Shepp distance [m] from pose ``a`` to each of ``poses`` ``(N, 3)`` (OMPL)."""
+    rs = ob.ReedsSheppStateSpace(r_min)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(-OMPL_BOUND)
+    bounds.setHigh(OMPL_BOUND)
+    rs.setBounds(bounds)
+    sa, sb = rs.allocState(), rs.allocState()
+    sa.setX(float(a[0])), sa.setY(float(a[1])), sa.setYaw(float(a[2]))
+    out = np.empty(len(poses))
+    for i, p in enumerate(np.atleast_2d(poses)):
+        sb.setX(float(p[0])), sb.setY(float(p[1])), sb.setYaw(float(p[2]))
+        out[i] = rs.distance(sa, sb)
+    return out
 
 
 @dataclass(frozen=True)
@@ -115,6 +131,7 @@ class Graph:
         self.ground = np.zeros(len(self.nodes)) if ground is None else ground.distance(self.poses[:, :2])
         self.ground[GOAL] = 0.0
         self.keys = [tuple(round(float(v), 6) for v in p) for p in self.poses]
+        self.screens: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}  # node -> screen
         rs = ob.ReedsSheppStateSpace(r_min)
         bounds = ob.RealVectorBounds(2)
         bounds.setLow(-OMPL_BOUND)
@@ -127,9 +144,21 @@ class Graph:
         for i, p in enumerate(self.poses):
             a.setX(p[0]), a.setY(p[1]), a.setYaw(p[2])
             h[i] = rs.distance(a, b)
+        self._rs = rs
         # [m] lower bound of the path length to the goal: Reeds-Shepp (kinematics, no obstacles)
         # or the free-space distance of the reference point (obstacles, no kinematics)
         self.to_goal = np.maximum(h, self.ground)
+
+    def rs_from(self, i: int) -> np.ndarray:
+        """Reeds-Shepp distance [m] from node ``i`` to every node."""
+        a, b = self._rs.allocState(), self._rs.allocState()
+        p = self.poses[i]
+        a.setX(p[0]), a.setY(p[1]), a.setYaw(p[2])
+        out = np.empty(len(self.nodes))
+        for j, q in enumerate(self.poses):
+            b.setX(q[0]), b.setY(q[1]), b.setYaw(q[2])
+            out[j] = self._rs.distance(a, b)
+        return out
 
     def __len__(self) -> int:
         return len(self.nodes)
@@ -149,6 +178,8 @@ class EdgeCache:
         self._reach: dict[tuple, Reach] = {}
         self._length: dict[tuple, float] = {}
         self._robust: dict[tuple, bool] = {}
+        self.invalid: dict[tuple, set] = {}  # (margin, hot spots) -> connections that failed the exact test
+        self.estimates: dict[tuple, tuple[float, float, float]] = {}  # cheap (length, clearance, turn) per guess
 
     def length(self, ka: tuple, kb: tuple, a, b, d: int) -> float:
         key = (ka, kb, d)
@@ -192,6 +223,7 @@ class EdgeCache:
 
 
 ROBUST_LOOP_FRACTION = 0.3  # [-] a perturbed guess longer by this fraction of a full circle counts as a loop
+ROBUST_NEAR = 0.3  # [-] fraction of the terminal region a connection must at least be robust over
 
 
 def _similar(poses: np.ndarray, pose: np.ndarray, dpos: float, dth: float) -> np.ndarray:
@@ -207,47 +239,69 @@ class SearchStats:
 
 
 class Planner:
-    """Lazy A* over one graph (see the module docstring)."""
+    """Lazy A* over one graph (see the module docstring), in either time direction.
+
+    ``backward=True`` searches from the goal towards the start over time-reversed segments (a
+    segment a -> b in gear d is the same path as b -> a in gear -d, read backwards). Parking
+    goals are usually the confined end, where few connections exist, so growing the search from
+    there tests far fewer connections; the costs, rules and tests are those of the real plan.
+    """
 
     def __init__(self, graph: Graph, cache: EdgeCache, options: GeometricOptions, constraints: Constraints,
-                 penalties: Penalties, side_axis: np.ndarray | None = None):
+                 penalties: Penalties, side_axis: np.ndarray | None = None, backward: bool = False,
+                 from_start: GoalDistance | None = None):
         self.g = graph
         self.cache = cache
         self.o = options
         self.c = constraints
         self.p = penalties
+        self.backward = backward
         n = len(graph)
         o = options
-        # per-node cost of using it as an intermediate anchor
         clear = graph.clearance
+        # per-node cost of using it as an intermediate anchor
         self.node_cost = o.anchor_clearance_cost * np.clip(1.0 - clear / o.anchor_clearance_good, 0.0, 1.0)
         for pose, dpos, dth, cost in penalties.node_penalty:
             self.node_cost = self.node_cost + cost * _similar(graph.poses, pose, dpos, dth)
+        self.node_cost[START] = self.node_cost[GOAL] = 0.0
         self.usable = np.ones(n, dtype=bool)
-        self.usable[START] = False
+        veh = cache.connector.free.vehicle
         for h in penalties.hotspots:  # anchors themselves must respect the hot spots
-            from parkmind.decision.geometric.reach import point_rect_distance
-
-            veh = cache.connector.free.vehicle
             d = point_rect_distance(veh, graph.poses, h.point)
             near = np.hypot(graph.poses[:, 0] - h.point[0], graph.poses[:, 1] - h.point[1]) <= h.reach + veh.circumradius
             self.usable &= ~(near & (d < h.distance))
-        self.usable[GOAL] = True
+        self.usable[START] = self.usable[GOAL] = True
         # staging side (knowledge): side of the last staging pose relative to the goal, along side_axis
         self.side = None
         if side_axis is not None:
-            rel = graph.poses[:, :2] - graph.poses[GOAL, :2]
-            self.side = rel @ side_axis  # > 0: beyond the goal as seen from the start
-        goal_clear = float(clear[GOAL])
-        self.goal_confinement = float(np.clip(1.0 - goal_clear / o.anchor_clearance_good, 0.0, 1.0))
+            self.side = (graph.poses[:, :2] - graph.poses[GOAL, :2]) @ side_axis  # > 0: beyond the goal
+        self.goal_confinement = float(np.clip(1.0 - clear[GOAL] / o.anchor_clearance_good, 0.0, 1.0))
         self.max_segments = min(o.max_segments, constraints.max_segments or o.max_segments)
+        # heuristic: lower bound of the remaining cost from a node to the search's destination
+        if backward:
+            rs = graph.rs_from(START)
+            ground = from_start.distance(graph.poses[:, :2]) if from_start is not None else np.zeros(n)
+            ground[START] = 0.0
+            self.ground = ground
+            self.h = np.maximum(rs, ground) + o.segment_cost
+            self.h[START] = 0.0
+        else:
+            self.ground = graph.ground
+            self.h = graph.to_goal + o.segment_cost
+            self.h[GOAL] = 0.0
+        self.src, self.dst = (GOAL, START) if backward else (START, GOAL)
+        self._stage_mask: np.ndarray | None = None
 
-    # -- costs -----------------------------------------------------------------------------------
-    def _banned_edge(self, u: int, v: int, d: int) -> bool:
-        pu, pv = self.g.poses[u], self.g.poses[v]
+    # -- the real segment of a search step --------------------------------------------------------
+    def real(self, x: int, y: int, d: int) -> tuple[int, int, int]:
+        """(from, to, gear) of the real segment that the search step x -> y in search gear d is."""
+        return (y, x, -d) if self.backward else (x, y, d)
+
+    def _banned_edge(self, a: int, b: int, d: int) -> bool:
+        pa, pb = self.g.poses[a], self.g.poses[b]
         dp, dh = self.p.similar_position, self.p.similar_heading
-        for a, b, gear in self.p.banned_edges:
-            if gear == d and _similar(pu[None], a, dp, dh)[0] and _similar(pv[None], b, dp, dh)[0]:
+        for ba, bb, gear in self.p.banned_edges:
+            if gear == d and _similar(pa[None], ba, dp, dh)[0] and _similar(pb[None], bb, dp, dh)[0]:
                 return True
         return False
 
@@ -262,91 +316,182 @@ class Planner:
             return False
         return not any(label.get(s, False) for s in self.c.stage_forbidden)
 
-    def edge_cost(self, u: int, v: int, d: int, prev_gear: int, r: Reach, relaxed: bool) -> float:
+    def _allowed(self, x: int, y: int, d: int) -> bool:
+        """Mode and staging rules on the real segment of the step x -> y."""
+        a, b, gear = self.real(x, y, d)
+        if a == START and gear not in self.c.first_modes:
+            return False
+        if b == GOAL and (gear not in self.c.final_modes or not self._stage_ok(a)):
+            return False
+        return True
+
+    def _allowed_many(self, x: int, ys: np.ndarray, d: int) -> np.ndarray:
+        if self._stage_mask is None:
+            self._stage_mask = np.array([self._stage_ok(u) for u in range(len(self.g))])
+        gear = -d if self.backward else d
+        if (x == START and not self.backward) or (x == GOAL and self.backward):
+            first = x == START
+            if gear not in (self.c.first_modes if first else self.c.final_modes):
+                return np.zeros(len(ys), dtype=bool)
+            ok = np.ones(len(ys), dtype=bool) if first else self._stage_mask[ys]
+        else:
+            ok = np.ones(len(ys), dtype=bool)
+        ends = ys == self.dst
+        if np.any(ends):
+            ok[ends] = self._allowed(x, self.dst, d)
+        return ok
+
+    def _extra(self, x: int, y: int, d: int) -> float:
+        """Costs of the step x -> y besides length, segment and gear change, known before testing."""
+        a, b, gear = self.real(x, y, d)
+        cost = float(self.node_cost[y])
+        if b == GOAL:
+            cost += self.p.final_mode_cost.get(gear, 0.0)
+        return cost
+
+    def edge_cost(self, x: int, y: int, d: int, prev: int, r: Reach, relaxed: bool) -> float:
         o = self.o
-        cost = r.length + o.segment_cost
-        if prev_gear != 0 and prev_gear != d:
+        cost = r.length + o.segment_cost + self._extra(x, y, d)
+        if prev != 0 and prev != d:
             cost += o.gear_change_cost
         if r.feasible:
             cost += o.edge_clearance_cost * float(np.clip(1.0 - r.clearance / o.edge_clearance_good, 0.0, 1.0))
         elif relaxed:
             cost += o.relaxed_overlap_cost * r.colliding + o.edge_clearance_cost
-        if v == GOAL:
-            cost += o.goal_turn_cost * self.goal_confinement * r.turn + self.p.final_mode_cost.get(d, 0.0)
-        else:
-            cost += float(self.node_cost[v])
+        a, b, _ = self.real(x, y, d)
+        if b == GOAL:
+            cost += o.goal_turn_cost * self.goal_confinement * r.turn
         return cost
 
-    def _lower(self, u: int, v: int, d: int, prev_gear: int, length: float) -> float:
+    def _screen(self, x: int):
+        """Screens of every connection touching node ``x`` (cached on the graph): for the forward
+        guesses x -> y and y -> x, arrays over all nodes y of (passes, length, factor, colliding)
+        (see :meth:`Connector.screen`)."""
+        if x not in self.g.screens:
+            conn = self.cache.connector
+            poses = self.g.poses
+            n = len(poses)
+            near = np.hypot(poses[:, 0] - poses[x, 0], poses[:, 1] - poses[x, 1]) <= self.o.max_edge_length
+            near[x] = False
+            sel = np.flatnonzero(near)
+            both = []
+            for outgoing in (True, False):
+                arrays = [np.zeros(n, dtype=bool), np.full(n, np.inf), np.full(n, conn.factors[0]), np.full(n, np.inf)]
+                if len(sel):
+                    for arr, val in zip(arrays, conn.screen(poses[x], poses[sel], outgoing, self.o.max_edge_length)):
+                        arr[sel] = val
+                both.append(tuple(arrays))
+            self.g.screens[x] = tuple(both)
+        return self.g.screens[x]
+
+    def _radius(self, node: int) -> float:
         o = self.o
-        cost = length + o.segment_cost + (o.gear_change_cost if prev_gear not in (0, d) else 0.0)
-        if v == GOAL:
-            cost += self.p.final_mode_cost.get(d, 0.0)
-        else:
-            cost += float(self.node_cost[v])
-        return cost
-
-    def _h(self, v: int) -> float:
-        return 0.0 if v == GOAL else float(self.g.to_goal[v]) + self.o.segment_cost
+        return max(o.terminal_r_min, min(o.terminal_eps, o.terminal_k * float(self.g.clearance[node])))
 
     # -- search ----------------------------------------------------------------------------------
     def search(self, relaxed: bool = False, deadline: float | None = None) -> tuple[CandidatePlan | None, SearchStats]:
-        """The cheapest plan under the constraints and penalties, or ``None``."""
+        """The cheapest plan under the constraints and penalties, or ``None``.
+
+        Lazy: the A* trusts the vectorised screen and cheap estimates; the plan it finds is then
+        checked connection by connection with the exact test (:meth:`EdgeCache.reach`); a
+        connection that fails is excluded and the A* runs again (at most ``max_restarts`` times,
+        within the evaluation budget). The relaxed search does not exclude anything: its plan is
+        only annotated with the exact test's results."""
         o = self.o
         t0 = time.perf_counter()
         margin = o.relaxed_margin if relaxed else o.edge_margin
-        poses = self.g.poses
-        keys = self.g.keys
+        invalid: set[tuple] = self.cache.invalid.setdefault((round(margin, 6), self.p.hotspots), set())
+        total_exp = total_eval = 0
+        status = "exhausted"
+        for _ in range(o.max_restarts):
+            plan, exp, ev, status = self._astar(relaxed, deadline, invalid, o.max_evaluations - total_eval)
+            total_exp += exp
+            total_eval += ev
+            if plan is None:
+                break
+            plan, bad = self._verify(plan, margin, relaxed)
+            total_eval += len(plan.steps)
+            if not bad:
+                return plan, SearchStats(total_exp, total_eval, time.perf_counter() - t0, "found")
+            invalid.update(bad)
+            if total_eval >= o.max_evaluations or (deadline is not None and time.perf_counter() > deadline):
+                status = "budget"
+                break
+        else:
+            status = "budget"
+        return None, SearchStats(total_exp, total_eval, time.perf_counter() - t0, status)
+
+    def _verify(self, plan: CandidatePlan, margin: float, relaxed: bool) -> tuple[CandidatePlan, list[tuple]]:
+        """Exact test of every connection of ``plan``: the plan with exact :class:`Reach` records,
+        and the keys of the connections that fail (none for the relaxed search)."""
+        poses, keys, clear = self.g.poses, self.g.keys, self.g.clearance
+        steps, bad = [], []
+        prev = START
+        for st in plan.steps:
+            a, b, d = prev, st.node, st.direction
+            r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, margin, self.p.hotspots,
+                                 self.o.max_edge_length, (float(clear[a]), float(clear[b])), relaxed)
+            if not r.feasible and not relaxed:
+                bad.append((keys[a], keys[b], d))
+            steps.append(replace(st, reach=r))
+            prev = st.node
+        return replace(plan, steps=tuple(steps)), bad
+
+    def _astar(self, relaxed: bool, deadline: float | None, invalid: set, budget: int) -> tuple[CandidatePlan | None, int, int, str]:
+        """One lazy A* pass; returns (plan or None, expansions, estimates, status)."""
+        o = self.o
+        poses, keys = self.g.poses, self.g.keys
         n = len(self.g)
         w = o.heuristic_weight
+        src, dst = self.src, self.dst
         counter = itertools.count()
         heap: list = []
-        # state: (node, gear, segments, gear changes); parents for backtracking
-        states: list[tuple[int, int, int, int]] = [(START, 0, 0, 0)]
+        # search states: (node, search gear of the step into it, segments, gear changes)
+        states: list[tuple[int, int, int, int]] = [(src, 0, 0, 0)]
         g_cost: list[float] = [0.0]
         parent: list[int] = [-1]
         via: list[Reach | None] = [None]
         closed: dict[tuple[int, int], list[tuple[int, int, float]]] = {}
-        evaluated = 0
+        estimated = 0
         expansions = 0
-
-        ground = self.g.ground
-        node_extra = np.where(np.arange(n) == GOAL, 0.0, self.node_cost)
-        h_all = np.array([self._h(v) for v in range(n)])
+        h = self.h
+        node_extra = self.node_cost
+        idx = np.arange(n)
 
         def successors(sid: int):
-            node, gear, k, changes = states[sid]
+            x, gear, k, changes = states[sid]
             if k >= self.max_segments:
                 return None
-            dist = np.hypot(poses[:, 0] - poses[node, 0], poses[:, 1] - poses[node, 1])
-            mask = self.usable & (dist <= o.max_edge_length)
-            dist = np.maximum(dist, np.abs(ground - ground[node]))  # both are lower bounds of the edge length
-            mask[node] = False
+            scr = self._screen(x)
+            mask = self.usable & (idx != x) & (idx != src)
             if k + 1 == self.max_segments:
-                mask &= np.arange(n) == GOAL
-            cand = np.flatnonzero(mask)
-            keys, vs, ds = [], [], []
+                mask &= idx == dst
+            out_f, out_y, out_d = [], [], []
             for d in (1, -1):
-                if k == 0 and d not in self.c.first_modes:
-                    continue
+                # the real segment's guess is the forward Dubins path x -> y for d = +1, y -> x for
+                # d = -1, in either search direction; the screen gives its length
+                passes, dist, _, _ = scr[0] if d > 0 else scr[1]
+                cand = np.flatnonzero(mask & (passes | relaxed) & (dist <= o.max_edge_length))
                 ch = changes + (1 if gear not in (0, d) else 0)
                 if self.c.max_gear_changes is not None and ch > self.c.max_gear_changes:
                     continue
                 cd = cand
-                if d not in self.c.final_modes or not self._stage_ok(node):
-                    cd = cd[cd != GOAL]
-                lb = (g_cost[sid] + dist[cd] + o.segment_cost + (o.gear_change_cost if gear not in (0, d) else 0.0)
-                      + node_extra[cd] + w * h_all[cd])
-                if GOAL in cd:
-                    lb = lb + np.where(cd == GOAL, self.p.final_mode_cost.get(d, 0.0), 0.0)
-                keys.append(lb)
-                vs.append(cd)
-                ds.append(np.full(len(cd), d))
-            if not keys:
+                if x in (START, GOAL):  # the rules on the first / final real segment apply to every step
+                    cd = cd[self._allowed_many(x, cd, d)]
+                elif np.any(cd == dst) and not self._allowed(x, dst, d):
+                    cd = cd[cd != dst]
+                if len(cd) == 0:
+                    continue
+                f = (g_cost[sid] + dist[cd] + o.segment_cost + (o.gear_change_cost if gear not in (0, d) else 0.0)
+                     + node_extra[cd] + w * h[cd])
+                out_f.append(f)
+                out_y.append(cd)
+                out_d.append(np.full(len(cd), d))
+            if not out_f:
                 return None
-            keys, vs, ds = np.concatenate(keys), np.concatenate(vs), np.concatenate(ds)
-            order = np.lexsort((ds, vs, keys))
-            return list(zip(keys[order].tolist(), vs[order].tolist(), ds[order].tolist()))
+            f, ys, ds = np.concatenate(out_f), np.concatenate(out_y), np.concatenate(out_d)
+            order = np.lexsort((ds, ys, f))
+            return list(zip(f[order].tolist(), ys[order].tolist(), ds[order].tolist()))
 
         def push_generator(sid: int):
             succ = successors(sid)
@@ -354,85 +499,114 @@ class Planner:
                 heapq.heappush(heap, (succ[0][0], next(counter), "gen", sid, succ, 0))
 
         push_generator(0)
-        best: CandidatePlan | None = None
         status = "exhausted"
         while heap:
-            if (expansions >= o.max_expansions or evaluated >= o.max_evaluations
+            if (expansions >= o.max_expansions or estimated >= budget
                     or (deadline is not None and time.perf_counter() > deadline)):
                 status = "budget"
                 break
             f, _, kind, *rest = heapq.heappop(heap)
             if kind == "gen":
                 sid, succ, i = rest
-                _, v, d = succ[i]
-                heapq.heappush(heap, (f, next(counter), "lb", sid, v, d))
+                _, y, d = succ[i]
+                heapq.heappush(heap, (f, next(counter), "lb", sid, y, d))
                 if i + 1 < len(succ):
                     heapq.heappush(heap, (succ[i + 1][0], next(counter), "gen", sid, succ, i + 1))
                 continue
-            if kind == "lb":  # straight-line bound -> Dubins length bound
-                sid, v, d = rest
-                u, gear = states[sid][0], states[sid][1]
-                if self.p.banned_edges and self._banned_edge(u, v, d):
+            sid = rest[0]
+            x, gear = states[sid][0], states[sid][1]
+            if kind == "lb":  # screened length bound -> estimated connection and cost
+                _, y, d = rest
+                a, b, rg = self.real(x, y, d)
+                if (keys[a], keys[b], rg) in invalid:
                     continue
-                length = self.cache.length(keys[u], keys[v], poses[u], poses[v], d)
-                if length > o.max_edge_length:
+                if self.p.banned_edges and self._banned_edge(a, b, rg):
                     continue
-                fl = g_cost[sid] + self._lower(u, v, d, gear, length) + w * self._h(v)
-                heapq.heappush(heap, (fl, next(counter), "len", sid, v, d))
-                continue
-            if kind == "len":  # Dubins length bound -> collision test and true cost
-                sid, v, d = rest
-                u, gear = states[sid][0], states[sid][1]
-                r = self.cache.reach(keys[u], keys[v], poses[u], poses[v], d, margin, self.p.hotspots,
-                                     o.max_edge_length, (float(self.g.clearance[u]), float(self.g.clearance[v])), relaxed)
-                evaluated += 1
-                if not r.feasible and not (relaxed and math.isfinite(r.colliding)):
+                r = self._estimate(x, y, d, a, b, rg)
+                estimated += 1
+                if not r.feasible and not relaxed:
                     continue
-                fragile = False
-                if u != START and r.feasible:
-                    radius = max(o.terminal_r_min, min(o.terminal_eps, o.terminal_k * float(self.g.clearance[u])))
-                    pu = states[parent[sid]][0]
-                    turn = float(wrap_angle(poses[u, 2] - poses[pu, 2]))
-                    sign = 0.0 if abs(turn) < 1e-6 else math.copysign(1.0, turn)
-                    fragile = not self.cache.robust(keys[u], keys[v], poses[u], poses[v], d, r, gear, sign,
-                                                    radius, o.terminal_heading_tol)
-                    if fragile and not relaxed:
-                        continue
-                gc = g_cost[sid] + self.edge_cost(u, v, d, gear, r, relaxed) + (o.fragile_cost if fragile else 0.0)
-                heapq.heappush(heap, (gc + w * self._h(v), next(counter), "done", sid, v, d, r, gc))
+                robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2
+                if robustness == 0 and not relaxed:
+                    continue
+                extra = {0: 2.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
+                gc = g_cost[sid] + self.edge_cost(x, y, d, gear, r, relaxed) + extra
+                heapq.heappush(heap, (gc + w * h[y], next(counter), "done", sid, y, d, r, gc))
                 continue
             # "done": a new state
-            sid, v, d, r, gc = rest
-            _, gear, k, changes = states[sid]
-            key = (v, d)
+            _, y, d, r, gc = rest
+            _, _, k, changes = states[sid]
             nk, nch = k + 1, changes + (1 if gear not in (0, d) else 0)
-            if any(k2 <= nk and c2 <= nch and cost2 <= gc + 1e-9 for k2, c2, cost2 in closed.get(key, [])):
+            if any(k2 <= nk and c2 <= nch and cost2 <= gc + 1e-9 for k2, c2, cost2 in closed.get((y, d), [])):
                 continue
-            states.append((v, d, nk, nch))
+            states.append((y, d, nk, nch))
             g_cost.append(gc)
             parent.append(sid)
             via.append(r)
             new = len(states) - 1
             expansions += 1
-            if v == GOAL:
+            if y == dst:
                 plan = self._backtrack(new, states, parent, via, g_cost, relaxed, expansions)
                 if self._plan_banned(plan):
-                    continue  # not closed: a different plan may still reach the goal this way
-                best = plan
-                status = "found"
-                break
-            closed.setdefault(key, []).append((nk, nch, gc))
+                    continue  # not closed: a different plan may still get there this way
+                self.last_states = states
+                return plan, expansions, estimated, "found"
+            closed.setdefault((y, d), []).append((nk, nch, gc))
             push_generator(new)
-        stats = SearchStats(expansions, evaluated, time.perf_counter() - t0, status)
-        return best, stats
+        self.last_states = states  # for diagnosis: every state the search reached
+        return None, expansions, estimated, status
+
+    def _estimate(self, x: int, y: int, d: int, a: int, b: int, gear: int) -> Reach:
+        """The screened connection of the step x -> y as an approximate :class:`Reach`."""
+        passes, length, factor, colliding = self._screen(x)[0 if d > 0 else 1]
+        key = (self.g.keys[a], self.g.keys[b], gear, float(factor[y]))
+        est = self.cache.estimates.get(key)
+        if est is None:
+            est = self.cache.connector.estimate(self.g.poses[a], self.g.poses[b], gear, float(factor[y]))
+            self.cache.estimates[key] = est
+        length_e, clearance, turn = est
+        ok = bool(passes[y])
+        return Reach(gear, ok, float(factor[y]), length_e, clearance if ok else -math.inf,
+                     0.0 if ok else float(colliding[y]), turn)
+
+    def _robust(self, sid: int, x: int, y: int, d: int, r: Reach, states, parent, via) -> int:
+        """Robustness of the real segment that starts at an intermediate anchor, given how the
+        previous real segment arrives there (see :meth:`EdgeCache.robust`): 2 robust over the
+        whole terminal region, 1 only near the anchor (``ROBUST_NEAR`` of it), 0 not even there."""
+        poses, keys = self.g.poses, self.g.keys
+        if not self.backward:
+            if x == START:
+                return 2
+            prev = states[parent[sid]][0]  # real previous segment prev -> x in gear states[sid][1]
+            arrival, seg_from, seg_to, seg_gear, seg_reach = states[sid][1], x, y, d, r
+        else:
+            if x == GOAL:
+                return 2
+            # real segment y -> x (gear -d) arrives at x; x's real next segment is x -> w
+            w_node = states[parent[sid]][0]
+            arrival, prev = -d, y
+            seg_from, seg_to, seg_gear, seg_reach = x, w_node, -states[sid][1], via[sid]
+        if seg_reach is None or not seg_reach.feasible:
+            return 2
+        turn = float(wrap_angle(poses[seg_from, 2] - poses[prev, 2]))
+        sign = 0.0 if abs(turn) < 1e-6 else math.copysign(1.0, turn)
+        args = (keys[seg_from], keys[seg_to], poses[seg_from], poses[seg_to], seg_gear, seg_reach, arrival, sign)
+        radius, tol = self._radius(seg_from), self.o.terminal_heading_tol
+        if self.cache.robust(*args, radius, tol):
+            return 2
+        return 1 if self.cache.robust(*args, ROBUST_NEAR * radius, ROBUST_NEAR * tol) else 0
 
     def _backtrack(self, sid, states, parent, via, g_cost, relaxed, expansions) -> CandidatePlan:
-        steps = []
+        chain = []
         while parent[sid] >= 0:
             node, d, _, _ = states[sid]
-            steps.append(PlanStep(node, d, via[sid], g_cost[sid] - g_cost[parent[sid]]))
+            chain.append((states[parent[sid]][0], node, d, via[sid], g_cost[sid] - g_cost[parent[sid]]))
             sid = parent[sid]
-        steps.reverse()
+        chain.reverse()  # search order: src -> ... -> dst
+        if self.backward:
+            steps = [PlanStep(x, -d, r, c) for (x, y, d, r, c) in reversed(chain)]
+        else:
+            steps = [PlanStep(y, d, r, c) for (x, y, d, r, c) in chain]
         return CandidatePlan(tuple(steps), float(sum(s.cost for s in steps)), relaxed, expansions)
 
     def _plan_banned(self, plan: CandidatePlan) -> bool:

@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import ompl.base as ob
 
+from parkmind.decision.geometric import dubins
 from parkmind.geometry.cspace import in_cfree_many
 from parkmind.geometry.sdf import SignedDistanceField
 from parkmind.scene.scene import Scene
@@ -35,6 +36,8 @@ OUTLINE_SPACING = 0.35  # [m] between footprint-outline points sampled for appro
 END_RELIEF = 1.0  # [m] of path next to an end pose tighter than the margin where only C_free is required
 COVER_DISCS = 4  # [-] discs covering the footprint (fast "surely free" test)
 INNER_POINTS = 4  # [-] axis points whose inscribed discs lie in the footprint (fast "surely colliding" test)
+SCREEN_SPACING = 0.5  # [m] about this far apart are the poses of the vectorised screen (longest path)
+SCREEN_MAX_SAMPLES = 60  # [-] at most this many interior poses per guess in the screen
 COARSE_FACTOR = 4.0  # [-] the certain-collision screen samples paths this many times coarser
 SDF_ERROR_CELLS = 1.6  # [cells] error bound of the distance field (parkmind.geometry.sdf: 1.54 h on the grid)
 
@@ -164,9 +167,18 @@ class FreeSpace:
 
     def surely_hit(self, poses: np.ndarray) -> np.ndarray:
         """Per pose: the footprint certainly meets an obstacle or leaves W (fast path only)."""
-        pts = self.axis_points(np.atleast_2d(poses))[:, self._n_cover:]
-        i, j, inside = self._grid_index(pts)
-        return np.any(self._hit_grid[i, j] | ~inside, axis=1)
+        poses = np.atleast_2d(poses)
+        f = self.sdf
+        ny, nx = f.values.shape
+        inner = self._axis[self._n_cover:]
+        u = (poses[:, 0, None] + np.cos(poses[:, 2])[:, None] * inner[None] - f.origin[0]) / f.resolution
+        v = (poses[:, 1, None] + np.sin(poses[:, 2])[:, None] * inner[None] - f.origin[1]) / f.resolution
+        j = np.rint(u).astype(np.int64)
+        i = np.rint(v).astype(np.int64)
+        off = (j < 0) | (j >= nx) | (i < 0) | (i >= ny)
+        np.clip(j, 0, nx - 1, out=j)
+        np.clip(i, 0, ny - 1, out=i)
+        return np.any(self._hit_grid[i, j] | off, axis=1)
 
     def free_many(self, poses: np.ndarray, margins: np.ndarray, hotspots: tuple[HotSpot, ...] = (),
                   stop_on_collision: bool = False) -> np.ndarray:
@@ -246,6 +258,65 @@ class Connector:
             bounds.setHigh(OMPL_BOUND)
             space.setBounds(bounds)
             self._spaces[f] = (space, space.allocState(), space.allocState(), space.allocState())
+
+    def screen(self, x, targets: np.ndarray, outgoing: bool, max_length: float = math.inf):
+        """Certain-collision screen of the Dubins guesses between pose ``x`` and every pose of
+        ``targets`` ``(M, 3)``: forward paths x -> target (``outgoing``) or target -> x.
+
+        Returns ``(passes, length, factor, colliding)`` arrays ``(M,)``: whether some radius's
+        guess is at most ``max_length`` [m] long and not certainly colliding
+        (:meth:`FreeSpace.surely_hit` at poses about ``SCREEN_SPACING`` apart); the length [m]
+        and radius factor of the first such radius (else of the first radius); and, where none
+        passes, the smallest certainly-colliding path length [m] over the radii (0 where one passes,
+        inf where every guess is too long)."""
+        m = len(targets)
+        x = np.asarray(x, dtype=float)[None, :]
+        passes = np.zeros(m, dtype=bool)
+        length = np.full(m, np.inf)
+        factor = np.full(m, self.factors[0])
+        colliding = np.full(m, np.inf)
+        todo = np.arange(m)
+        for f in self.factors:
+            if len(todo) == 0:
+                break
+            radius = self.free.vehicle.min_turning_radius * f
+            a, b = (x, targets[todo]) if outgoing else (targets[todo], x)
+            lf, turns, seg = dubins.shortest(a, b, radius)
+            if f == self.factors[0]:
+                length[todo] = lf
+            short = np.isfinite(lf) & (lf <= max_length)
+            hits = np.full(len(todo), np.inf)
+            idx = np.flatnonzero(short)
+            if len(idx):
+                k = int(min(SCREEN_MAX_SAMPLES, max(4, math.ceil(float(lf[idx].max()) / SCREEN_SPACING))))
+                fractions = np.linspace(0.0, 1.0, k + 2)[1:-1]
+                a_sel = a if len(a) == 1 else a[idx]
+                poses = dubins.sample(a_sel, turns[idx], seg[idx], radius, fractions)  # (T, K, 3)
+                hit = self.free.surely_hit(poses.reshape(-1, 3)).reshape(len(idx), -1)
+                hits[idx] = hit.sum(axis=1) * (lf[idx] / (k + 1))
+            ok = hits == 0.0
+            colliding[todo] = np.minimum(colliding[todo], hits)
+            sel = todo[ok]
+            passes[sel] = True
+            length[sel] = lf[ok]
+            factor[sel] = f
+            colliding[sel] = 0.0
+            todo = todo[~ok]
+        return passes, length, factor, colliding
+
+    def estimate(self, a, b, direction: int, factor: float) -> tuple[float, float, float]:
+        """Cheap approximate ``(length [m], clearance [m], total turn [rad])`` of one guess (numpy
+        Dubins, SDF clearance on the footprint outline every ``SCREEN_SPACING``)."""
+        radius = self.free.vehicle.min_turning_radius * factor
+        p, q = (a, b) if direction > 0 else (b, a)
+        lf, turns, seg = dubins.shortest(np.asarray(p, dtype=float)[None], np.asarray(q, dtype=float)[None], radius)
+        length = float(lf[0])
+        if not math.isfinite(length):
+            return length, -math.inf, math.inf
+        k = int(min(SCREEN_MAX_SAMPLES, max(2, math.ceil(length / SCREEN_SPACING))))
+        poses = dubins.sample(np.asarray(p, dtype=float)[None], turns, seg, radius, np.linspace(0.0, 1.0, k + 2)[1:-1])[0]
+        turn = float(np.sum(np.abs(turns[0]) * seg[0]) / radius)
+        return length, float(np.min(self.free.clearance(poses))), turn
 
     def length(self, a, b, factor: float | None = None) -> float:
         """Length [m] of the forward Dubins path from ``a`` to ``b`` (radius ``factor x R_min``)."""
