@@ -24,6 +24,9 @@ Not a test: run by hand (about 40 online plans, a few minutes on 2 cores)::
     .venv/bin/python benchmarks/closed_loop.py --jobs 2 --disturb --seeds 3 --out closed_loop.jsonl
     .venv/bin/python benchmarks/closed_loop.py --scenes bay-reverse-01 parallel-03
     .venv/bin/python benchmarks/closed_loop.py --from closed_loop.jsonl      # table of a previous run
+    .venv/bin/python benchmarks/closed_loop.py --results-dir runs/         # keep the plans, then e.g.
+    parkmind simulate bay-reverse-01 runs/bay-reverse-01.json --gif bay.gif
+    .venv/bin/python benchmarks/closed_loop.py --results-dir runs/ --replay --disturb   # same plans again
 
 Output: one JSON line per run (``condition`` "nominal" or "disturbed", ``seed``; a scene whose
 plan did not validate gives one "nominal" line with ``executed: false``).
@@ -40,25 +43,41 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 
-def run_scene(name: str, disturb: bool, seeds: int, offset_std: tuple, bias: float) -> list[dict]:
-    """Plan one built-in scene, execute the validated plan nominally (and disturbed); JSON records."""
-    from parkmind.control import ControllerParams, Disturbances, simulate
+def run_scene(name: str, disturb: bool, seeds: int, offset_std: tuple, bias: float,
+              results_dir: str | None = None, replay: bool = False) -> list[dict]:
+    """Plan one built-in scene, execute the validated plan nominally (and disturbed); JSON records.
+    With ``results_dir`` the online result JSON is also written there as ``<scene>.json`` (the
+    input of ``parkmind simulate``); with ``replay`` it is read from there instead of planning."""
     from parkmind.decision.online import run_online
     from parkmind.decision.registry import make_decider
+    from parkmind.io import read_result_json, result_plan_and_trajectory, write_result_json
     from parkmind.scene.builtin import builtin_scene
 
     scene = builtin_scene(name)
     t0 = time.perf_counter()
-    online = run_online(scene, make_decider("geometric"))
-    plan_time = time.perf_counter() - t0
+    if replay:
+        data = read_result_json(Path(results_dir) / f"{scene.name}.json")
+        reference = result_plan_and_trajectory(data, scene)[1] if data["success"] else None
+        success, status, attempts = data["success"], data["status"], len(data.get("attempts", []))
+    else:
+        online = run_online(scene, make_decider("geometric"))
+        if results_dir is not None:
+            write_result_json(online.to_dict(scene), Path(results_dir) / f"{scene.name}.json")
+        reference = online.final.trajectory if online.success else None
+        success, status, attempts = online.success, online.status, len(online.attempts)
     base = {
-        "scene": scene.name, "family": scene.family, "decider": "geometric",
-        "planning_success": online.success, "planning_status": online.status,
-        "attempts": len(online.attempts), "plan_time": plan_time,
+        "scene": scene.name, "family": scene.family, "decider": "geometric", "planning_success": success,
+        "planning_status": status, "attempts": attempts, "plan_time": time.perf_counter() - t0, "replay": replay,
     }
-    if not online.success:
+    if reference is None:
         return [dict(base, condition="nominal", seed=None, executed=False)]
-    reference = online.final.trajectory
+    return execute(scene, reference, base, disturb, seeds, offset_std, bias)
+
+
+def execute(scene, reference, base: dict, disturb: bool, seeds: int, offset_std: tuple, bias: float) -> list[dict]:
+    """The nominal run and, with ``disturb``, ``seeds`` disturbed runs of one validated reference."""
+    from parkmind.control import ControllerParams, Disturbances, simulate
+
     conditions = [("nominal", None, Disturbances())]
     if disturb:
         for seed in range(seeds):
@@ -176,6 +195,9 @@ def main(argv=None) -> int:
     ap.add_argument("--offset-std", type=float, nargs=3, default=(0.1, 0.1, 0.03), metavar=("LON", "LAT", "DTHETA"))
     ap.add_argument("--steering-bias", type=float, default=0.02, help="[rad] magnitude; sign alternates by seed")
     ap.add_argument("--out", type=Path, help="write one JSON line per run here")
+    ap.add_argument("--results-dir", type=Path, help="also write each online result JSON here (<scene>.json)")
+    ap.add_argument("--replay", action="store_true",
+                    help="do not plan: execute the results saved in --results-dir (controller changes only)")
     ap.add_argument("--from", dest="source", type=Path, help="only print the table of a previous --out file")
     args = ap.parse_args(argv)
     if args.source is not None:
@@ -183,7 +205,10 @@ def main(argv=None) -> int:
         print(report(records))
         return 0
     names = args.scenes or builtin_names()
-    job = (args.disturb, args.seeds, tuple(args.offset_std), args.steering_bias)
+    if args.replay and args.results_dir is None:
+        ap.error("--replay needs --results-dir")
+    job = (args.disturb, args.seeds, tuple(args.offset_std), args.steering_bias,
+           None if args.results_dir is None else str(args.results_dir), args.replay)
     records: list[dict] = []
     sink = args.out.open("w") if args.out else None
     t0 = time.perf_counter()

@@ -113,3 +113,14 @@ def test_plan_simulate_adds_the_run_and_exit_code_needs_both(tmp_path):
 def test_plan_gif_needs_simulate(tmp_path):
     res = runner.invoke(app, ["plan", "bay-reverse-01", "--gif", str(tmp_path / "a.gif")])
     assert res.exit_code == 2 and "--simulate" in res.output
+
+
+def test_disturbance_options_are_applied_and_recorded(solved, tmp_path):
+    _, result = solved
+    sim = tmp_path / "sim.json"
+    res = runner.invoke(app, ["simulate", "bay-reverse-01", str(result), "--initial-offset", "0", "0.2", "0",
+                              "--steering-bias", "0.05", "--out", str(sim)])
+    assert res.exit_code in (0, 1), res.output
+    data = json.loads(sim.read_text())
+    assert data["disturbances"]["initial_offset"] == [0.0, 0.2, 0.0] and data["disturbances"]["steering_bias"] == 0.05
+    assert abs(data["lateral_error"][0]) == pytest.approx(0.2, abs=1e-6) and data["max_lateral_error"] >= 0.2 - 1e-6

@@ -134,10 +134,10 @@ def simulate_command(
     gif: Optional[Path] = typer.Option(None, "--gif", callback=gif_path, help="Write an animation of the run (.gif)."),
     png: Optional[Path] = typer.Option(None, "--png", callback=picture_path,
                                        help="Write a picture of reference vs executed path (.png/.svg/.pdf)."),
-    steering_bias: float = typer.Option(0.0, "--steering-bias", help="Constant steering misalignment [rad]."),
+    steering_bias: float = typer.Option(0.0, "--steering-bias", help="Constant steering misalignment (rad)."),
     initial_offset: Tuple[float, float, float] = typer.Option(
-        (0.0, 0.0, 0.0), "--initial-offset", help="Start offset LON LAT DTHETA [m m rad] in the start pose's frame."),
-    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the disturbance noise."),
+        (0.0, 0.0, 0.0), "--initial-offset",
+        help="Start offset LON LAT DTHETA (m, m, rad) in the first reference pose's frame, lateral > 0 left."),
     fps: float = typer.Option(10.0, "--fps", min=1.0, max=50.0, help="GIF playback frames per second."),
     max_frames: int = typer.Option(150, "--max-frames", min=2, help="GIF frames at most (the run is subsampled)."),
 ) -> None:
@@ -153,7 +153,7 @@ def simulate_command(
         typer.echo(f"FAILED: nothing to execute: the result has no trajectory ({data.get('message') or 'planning failed'})")
         raise typer.Exit(EXIT_FAILED)
     params = ControllerParams()
-    disturbances = Disturbances(initial_offset=initial_offset, steering_bias=steering_bias, seed=seed)
+    disturbances = Disturbances(initial_offset=initial_offset, steering_bias=steering_bias)
     sim = execute(sc, reference, plan_validated=validated, params=params, disturbances=disturbances)
     if out is not None:
         record = {"format": SIMULATION_FORMAT, "scene": sc.name, "result": str(result),

@@ -36,7 +36,7 @@ from parkmind.trajectory import Trajectory
 V_MOVING = 0.01  # [m/s] same threshold as the validator's gear-shift count
 S_EPS = 1e-9  # [m] displacement below which an interval is standing still
 MIN_SEGMENT_LENGTH = 1e-3  # [m] shorter gear runs are merged into their neighbours
-CHORD_EPS = 1e-9  # [m] chords shorter than this are dropped from a segment path
+CHORD_EPS = 1e-6  # [m] chords shorter than this are dropped (OCP cusps repeat a knot up to ~1e-6 m apart)
 
 
 def interval_directions(ref: Trajectory) -> np.ndarray:

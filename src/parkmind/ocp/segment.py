@@ -238,9 +238,10 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     # -- bounds
     inf = np.inf
     minx, miny, maxx, maxy = scene.workspace.bounds
-    d = seg.direction
-    Xlo = np.tile([minx, miny, -inf, 0.0 if d > 0 else -veh.max_speed, -veh.max_steer], (N + 1, 1))
-    Xhi = np.tile([maxx, maxy, inf, veh.max_speed if d > 0 else 0.0, veh.max_steer], (N + 1, 1))
+    d = seg.direction  # +1 forward, -1 reverse; 0 (ocp.signed): v may take either sign
+    v_lo, v_hi = (0.0 if d > 0 else -veh.max_speed), (0.0 if d < 0 else veh.max_speed)
+    Xlo = np.tile([minx, miny, -inf, v_lo, -veh.max_steer], (N + 1, 1))
+    Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
     Xlo[0] = Xhi[0] = x_init
     Xlo[-1, 3] = Xhi[-1, 3] = 0.0
     if seg.is_final:

@@ -3,14 +3,16 @@ reference path (dashed) and the executed path so far (solid, by driving directio
 
 Frames: at most ``max_frames`` knots of the executed run, evenly spaced in time (first and last
 knot always included), played at ``fps`` frames per second; the last frame is held for
-``HOLD_S``. A 60-90 s run at the defaults (150 frames, 640 px) is a 15 s clip of about 1 MB,
-written in a few seconds.
+``HOLD_S``. At the defaults (150 frames, 640 px) a 50-120 s run of the built-in suite is a 15 s
+clip of 0.3-0.6 MB, written in about 2 s on a 2-core sandbox.
 
 How: the static picture (scene, reference, legend, title) is rendered once on the Agg canvas and
 kept as a background; each frame restores it and draws only the moving artists (matplotlib
-blitting: ``copy_from_bbox`` / ``restore_region`` / ``draw_artist``). The RGBA frames are
-quantised to ONE shared 255-colour palette (taken from the first, middle and last frames), so
-Pillow's GIF writer can store each frame as the small rectangle that changed.
+blitting: ``copy_from_bbox`` / ``restore_region`` / ``draw_artist``); the executed path is
+added to that background piece by piece, so a frame costs the same early and late in the run.
+The frames are quantised to ONE shared 255-colour palette (from preview frames with the whole
+path and the car in each of its colours), so Pillow's GIF writer can store each frame as the
+small rectangle that changed.
 """
 
 from __future__ import annotations
@@ -149,10 +151,9 @@ def animate_simulation(
         clock.set_text(_clock(float(executed.t[k]), float(executed.v[k]), speedup))
         ax.draw_artist(clock)
         frames.append(_rgb(canvas).quantize(palette=palette, dither=Image.Dither.NONE))
-    indexed = frames
     step_ms = 1000.0 / fps
-    durations = [int(round(step_ms))] * (len(indexed) - 1) + [int(round(max(step_ms, 1000.0 * HOLD_S)))]
-    indexed[0].save(path, format="GIF", save_all=True, append_images=indexed[1:], duration=durations, loop=0)
+    durations = [int(round(step_ms))] * (len(frames) - 1) + [int(round(max(step_ms, 1000.0 * HOLD_S)))]
+    frames[0].save(path, format="GIF", save_all=True, append_images=frames[1:], duration=durations, loop=0)
     return path
 
 

@@ -37,7 +37,8 @@ from parkmind.scene.scene import Scene
 
 BACKOFF = 0.40  # [m] a "drive until blocked" pose is taken this far before the blocking point
 SWING_BACKOFF = 0.25  # [-] back-and-forth moves back off this fraction of their length (at most BACKOFF)
-SPREAD = 0.75  # [m] beam poses of a back-and-forth level are at least this far apart (or differ in heading)
+SPREAD = 0.75  # [m] beam poses of a back-and-forth level are at least this far apart (position + heading)
+HEADING_WEIGHT = 2.0  # [m/rad] heading part of the pose distance used to spread the beam
 SWING_MIN_HALF = 1.0  # [m] a back-and-forth move also offers its halfway pose when that is this far out
 DEDUP_POSITION = 0.30  # [m] candidates closer than this ...
 DEDUP_HEADING = math.radians(8.0)  # [rad] ... and with headings closer than this are merged
@@ -80,6 +81,11 @@ def arc_poses(pose, direction: int, kappa: float, length: float, step: float) ->
 def _free_prefix(free: FreeSpace, poses: np.ndarray, margin: float, relief: float) -> int:
     """Number of leading poses that pass the margin test (the first ``relief`` metres only need
     C_free: the root itself may be tight)."""
+    hit = np.flatnonzero(free.surely_hit(poses))
+    if len(hit):  # nothing beyond a certain collision matters
+        poses = poses[: int(hit[0])]
+        if len(poses) == 0:
+            return 0
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
     ok = np.empty(len(poses), dtype=bool)
     near = s <= relief
@@ -199,26 +205,21 @@ class CandidateBuilder:
         for level in range(2, depth + 1):
             if not frontier:
                 break
-            # half of the beam: closest to the other end of the task (a lower bound of the rest of
-            # the way, greedy); the other half: the most open poses (room for the next swing)
-            ids = np.arange(len(frontier))
-            openness = -np.array([c.openness for c in frontier])
-            by_open = [frontier[i] for i in np.lexsort((ids, np.round(openness, 3)))]
-            if rank is not None:
-                score = np.asarray(rank(np.array([c.pose for c in frontier])), dtype=float)
-                by_rank = [frontier[i] for i in np.lexsort((ids, np.round(score, 3)))]
-                first = _spread(by_rank, (o.swing_beam + 1) // 2, SPREAD)
-                frontier = first + [c for c in _spread(by_open, o.swing_beam, SPREAD)
-                                    if c not in first][: o.swing_beam - len(first)]
-            else:
-                frontier = _spread(by_open, o.swing_beam, SPREAD)
+            # the beam: the poses closest to the other end of the task (``rank``, greedy) for a
+            # third, the most open for another, and the rest spread out as far as possible from
+            # those (farthest-point sampling in position and heading: coverage of what the
+            # back-and-forth moves can reach)
+            frontier = _beam(frontier, o.swing_beam, rank)
             nxt: list[Candidate] = []
             for c in frontier:
-                gear = -c.gear
-                for kappa in swing_kappas:
+                # the other gear (a swing of a back-and-forth maneuver) with every curvature; the
+                # same gear (a stop, then on: S-curves and corridor turns) straight or at full lock
+                moves = [(-c.gear, k) for k in swing_kappas] + [(c.gear, k) for k in swing_kappas[:3]]
+                for gear, kappa in moves:
                     for pose, note, length in self._swing(c.array, gear, kappa, 0.0):
                         child = self.make(pose, source, level, c.root_gear, f"{c.note}; {note}", gear)
-                        nxt.append(replace(child, travel=c.travel + length + o.gear_change_cost))
+                        cost = length + (o.gear_change_cost if gear != c.gear else o.segment_cost)
+                        nxt.append(replace(child, travel=c.travel + cost))
             out.extend(nxt)
             frontier = nxt
         return [c for c in out if c.clearance >= (o.anchor_margin if c.depth == 1 else o.swing_margin)]
@@ -274,6 +275,40 @@ class CandidateBuilder:
             kp = np.vstack([kp, poses[i]])
         return [Candidate(tuple(float(v) for v in poses[i]), "open", float(clear[i]), float(openness[i]), 0, 0,
                           f"open area, {openness[i]:.1f} m from the nearest obstacle or wall") for i in kept]
+
+
+def _beam(frontier: list[Candidate], count: int, rank=None) -> list[Candidate]:
+    """``count`` poses of a tree level to continue from (see :meth:`CandidateBuilder.tree`)."""
+    ids = np.arange(len(frontier))
+    poses = np.array([c.pose for c in frontier])
+    chosen: list[int] = []
+
+    def take(order, k):
+        for i in order:
+            if len(chosen) >= k:
+                break
+            i = int(i)
+            if i not in chosen and all(_pose_distance(poses[i], poses[j]) >= SPREAD for j in chosen):
+                chosen.append(i)
+
+    third = max(1, count // 3)
+    if rank is not None:
+        score = np.asarray(rank(poses), dtype=float)
+        take(np.lexsort((ids, np.round(score, 3))), third)
+    take(np.lexsort((ids, -np.round([c.openness for c in frontier], 3))), min(count, len(chosen) + third))
+    while len(chosen) < min(count, len(frontier)):
+        dist = np.array([min((_pose_distance(poses[i], poses[j]) for j in chosen), default=np.inf) for i in ids])
+        dist[chosen] = -1.0
+        best = int(np.argmax(dist))
+        if dist[best] < SPREAD:
+            break
+        chosen.append(best)
+    return [frontier[i] for i in chosen]
+
+
+def _pose_distance(p: np.ndarray, q: np.ndarray) -> float:
+    """Distance [m] between poses: position, plus ``HEADING_WEIGHT`` m per radian of heading."""
+    return float(math.hypot(p[0] - q[0], p[1] - q[1]) + HEADING_WEIGHT * abs(wrap_angle(p[2] - q[2])))
 
 
 def _spread(cands: list[Candidate], count: int, min_distance: float) -> list[Candidate]:

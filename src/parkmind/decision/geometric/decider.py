@@ -27,6 +27,7 @@ import numpy as np
 
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.geometric import dubins
+from parkmind.decision.geometric.bridges import rs_bridges
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
@@ -103,7 +104,11 @@ class GeometricDecider(Decider):
         goal_side = builder.tree(scene.goal.as_array(), "goal", depth=o.swing_depth, rank=to_start)
         start_side = builder.tree(scene.start.as_array(), "start", depth=o.start_depth, rank=to_goal)
         open_area = builder.open_area()
-        cands = deduplicate(goal_side + start_side + open_area)[: o.max_nodes]
+        # gear-change poses of collision-free Reeds-Shepp maneuvers between the two sides
+        sources = [scene.start.as_array()] + [c.array for c in start_side + open_area]
+        targets = [scene.goal.as_array()] + [c.array for c in goal_side]
+        bridge = rs_bridges(builder, free, sources, targets, o.edge_margin, o.bridge_pairs, o.swing_margin)
+        cands = deduplicate(goal_side[: o.max_goal_side] + bridge + start_side[: o.max_start_side] + open_area)
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
         graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
@@ -114,8 +119,7 @@ class GeometricDecider(Decider):
             axis = heading
         else:
             axis = to_goal / np.hypot(*to_goal)
-        counts = {"goal": sum(c.source == "goal" for c in cands), "start": sum(c.source == "start" for c in cands),
-                  "open": sum(c.source == "open" for c in cands)}
+        counts = {k: sum(c.source == k for c in cands) for k in ("goal", "start", "open", "bridge")}
         model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
                            time.perf_counter() - t0, from_start)
         self._models[scene] = model
@@ -130,27 +134,22 @@ class GeometricDecider(Decider):
             rules = read_rules(tuple(context.knowledge), scene)
             rev = Reviser(scene, m.free, o).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
-            # grow the search from the more confined end (fewer connections to test there)
+            # grow the search from the more confined end (fewer connections to test there); the
+            # other direction only if that finds nothing
             backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
             plan, tried, planner = None, [], None
-            exhausted = False
-            for relaxed, back in ((False, backward), (False, not backward), (True, backward)):
-                if exhausted and not relaxed:
-                    continue  # the strict search saw every plan the candidates allow: none
+            for back in (backward, not backward):
                 planner = Planner(graph, m.cache, o, rules.constraints, rev.penalties, m.side_axis, back, m.from_start)
-                plan, stats = planner.search(relaxed=relaxed, deadline=time.perf_counter() + o.time_budget)
-                label = (f"relaxed search ({o.relaxed_margin:.2f} m margin, colliding guesses priced)" if relaxed
-                         else f"strict search ({o.edge_margin:.2f} m margin)")
-                tried.append(f"{label}, {'from the goal' if back else 'from the start'}: {stats.status}, "
-                             f"{stats.expansions} states, {stats.edges_evaluated} connections tested, {stats.time:.2f} s")
+                plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
+                tried.append(f"search {'from the goal' if back else 'from the start'}: {stats.status}, "
+                             f"{stats.expansions} states, {stats.edges_evaluated} connections estimated, {stats.time:.2f} s")
                 if plan is not None:
                     break
-                exhausted = exhausted or stats.status == "exhausted"
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
-                 f"{m.counts['start']}, open area {m.counts['open']}) + {len(rev.extra)} revised; model built in "
-                 f"{m.build_time:.2f} s", *tried]
+                 f"{m.counts['start']}, open area {m.counts['open']}, Reeds-Shepp cusps {m.counts['bridge']}) + "
+                 f"{len(rev.extra)} revised; model built in {m.build_time:.2f} s", *tried]
         notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
         notes += [f"revision: {n}" for n in rev.notes]
         if plan is None:
@@ -158,8 +157,10 @@ class GeometricDecider(Decider):
                             f"{planner.max_segments} single-gear segments connects start and goal through the "
                             "staging-pose candidates under the current rules", notes=tuple(notes))
         maneuver = self._maneuver(scene, graph, plan)
+        overlapping = [i for i, st in enumerate(plan.steps) if not st.reach.feasible]
         notes.append(f"chosen: {_signature(plan)}, cost {plan.cost:.1f} m"
-                     + (" (relaxed: some guesses overlap the environment)" if plan.relaxed else ""))
+                     + (f" (the guesses of segments {overlapping} do not keep the {o.edge_margin:.2f} m margin; "
+                        "the OCP has to push them clear)" if overlapping else ""))
         notes.append(f"proposal time {time.perf_counter() - t0:.2f} s")
         raw = "; ".join(f"{s.mode} -> ({s.anchor.x:.2f}, {s.anchor.y:.2f}, {math.degrees(s.anchor.theta):.0f} deg)"
                         for s in maneuver.segments)

@@ -20,27 +20,29 @@ class GeometricOptions:
 
     # -- single-gear reachability (the OCP's own Dubins initial guess, checked with a margin)
     edge_margin: float = 0.06  # [m] footprint clearance required along a connecting Dubins path (OCP: 0.05)
-    relaxed_margin: float = 0.0  # [m] margin of the relaxed search (used when the strict one finds nothing)
+    relaxed_margin: float = 0.0  # [m] margin at which the overlap of a guess that misses edge_margin is measured
     sample_spacing: float = 0.25  # [m] arc length between checked footprints (the OCP scores its guess at 0.25 m)
     radius_factors: tuple[float, ...] = (1.0, 1.3, 1.8)  # Dubins radii, x R_min (as the segment OCP)
     max_edge_length: float = 25.0  # [m] longer single-gear connections are not considered
     # -- staging-pose candidates
     anchor_margin: float = 0.15  # [m] footprint clearance of an intermediate anchor, at least
     rollout_step: float = 0.20  # [m] sampling of the rollouts out of the goal and the start
-    rollout_max_length: float = 12.0  # [m] longest rollout
+    rollout_max_length: float = 20.0  # [m] longest rollout
     rollout_max_turn: float = math.radians(180.0)  # [rad] largest heading change of one rollout
     rollout_straights: tuple[float, ...] = (0.0, 0.75, 1.5, 2.5, 4.0, 5.5, 7.0)  # [m] straight before the arc
     rollout_curvatures: tuple[float, ...] = (1.0, 0.6)  # [x kappa_max], both turning directions
     rollout_keep_every: float = math.radians(15.0)  # [rad] heading change between kept rollout poses
     swing_depth: int = 5  # levels of the goal-side (unparking) tree: rollouts + back-and-forth
     swing_margin: float = 0.05  # [m] footprint clearance kept by back-and-forth moves (confined goals)
-    swing_step: float = 0.05  # [m] sampling of back-and-forth moves
-    swing_beam: int = 8  # nodes expanded per level of the back-and-forth trees
+    swing_step: float = 0.08  # [m] sampling of back-and-forth moves
+    swing_beam: int = 10  # nodes expanded per level of the back-and-forth trees
     start_depth: int = 4  # levels of the start-side tree (rollouts + back-and-forth)
     open_spacing: float = 1.5  # [m] grid of open-area (reorientation) positions
     open_headings: int = 12  # [-] headings per open-area position
     open_max: int = 120  # [-] open-area poses kept (best clearance first, spread out)
-    max_nodes: int = 600  # [-] staging-pose candidates in the search graph, at most
+    bridge_pairs: int = 400  # [-] shortest start-side x goal-side pairs tried for a Reeds-Shepp bridge
+    max_goal_side: int = 220  # [-] goal-side candidates kept (rollouts first, then the back-and-forth levels)
+    max_start_side: int = 160  # [-] start-side candidates kept
     # -- search and ranking
     max_segments: int = 8  # [-] longest plan proposed (the plan schema's MAX_SEGMENTS)
     segment_cost: float = 2.0  # [m] per segment (each stop costs time)
@@ -50,10 +52,10 @@ class GeometricOptions:
     edge_clearance_good: float = 0.35  # [m] path clearance that earns no penalty
     edge_clearance_cost: float = 3.0  # [m] penalty of a path at the margin (linear below the good value)
     goal_turn_cost: float = 2.0  # [m per rad] heading change inside the final segment, times confinement
-    relaxed_overlap_cost: float = 40.0  # [m per m of summed depth] relaxed search: penalty of guess overlap
+    relaxed_overlap_cost: float = 40.0  # [m per m] penalty per metre of guess path whose footprint overlaps
     heuristic_weight: float = 1.5  # [-] weighted A*: f = g + w h (w > 1 trades optimality for speed)
     max_expansions: int = 6000  # [-] search states expanded per plan, at most
-    max_evaluations: int = 20000  # [-] connections estimated per search, at most (deterministic budget)
+    max_evaluations: int = 8000  # [-] connections estimated per search, at most (deterministic budget)
     max_restarts: int = 40  # [-] lazy A* passes per search (each excludes the connections that failed exactly)
     time_budget: float = 10.0  # [s] wall-time safety cap of one search (the evaluation budget binds first)
     fragile_cost: float = 8.0  # [m] a connection whose guess turns into a loop from some starts in the terminal region

@@ -178,7 +178,7 @@ class EdgeCache:
         self._reach: dict[tuple, Reach] = {}
         self._length: dict[tuple, float] = {}
         self._robust: dict[tuple, bool] = {}
-        self.invalid: dict[tuple, set] = {}  # (margin, hot spots) -> connections that failed the exact test
+        self.exact_prices: dict[tuple, dict] = {}  # hot spots -> {connection: exact Reach} found worse than estimated
         self.estimates: dict[tuple, tuple[float, float, float]] = {}  # cheap (length, clearance, turn) per guess
 
     def length(self, ka: tuple, kb: tuple, a, b, d: int) -> float:
@@ -349,14 +349,14 @@ class Planner:
             cost += self.p.final_mode_cost.get(gear, 0.0)
         return cost
 
-    def edge_cost(self, x: int, y: int, d: int, prev: int, r: Reach, relaxed: bool) -> float:
+    def edge_cost(self, x: int, y: int, d: int, prev: int, r: Reach) -> float:
         o = self.o
         cost = r.length + o.segment_cost + self._extra(x, y, d)
         if prev != 0 and prev != d:
             cost += o.gear_change_cost
         if r.feasible:
             cost += o.edge_clearance_cost * float(np.clip(1.0 - r.clearance / o.edge_clearance_good, 0.0, 1.0))
-        elif relaxed:
+        else:
             cost += o.relaxed_overlap_cost * r.colliding + o.edge_clearance_cost
         a, b, _ = self.real(x, y, d)
         if b == GOAL:
@@ -389,55 +389,70 @@ class Planner:
         return max(o.terminal_r_min, min(o.terminal_eps, o.terminal_k * float(self.g.clearance[node])))
 
     # -- search ----------------------------------------------------------------------------------
-    def search(self, relaxed: bool = False, deadline: float | None = None) -> tuple[CandidatePlan | None, SearchStats]:
+    def search(self, deadline: float | None = None) -> tuple[CandidatePlan | None, SearchStats]:
         """The cheapest plan under the constraints and penalties, or ``None``.
 
-        Lazy: the A* trusts the vectorised screen and cheap estimates; the plan it finds is then
-        checked connection by connection with the exact test (:meth:`EdgeCache.reach`); a
-        connection that fails is excluded and the A* runs again (at most ``max_restarts`` times,
-        within the evaluation budget). The relaxed search does not exclude anything: its plan is
-        only annotated with the exact test's results."""
+        Lazy (LazySP-style): the A* prices every connection from the vectorised screen and
+        cheap estimates -- a connection whose guess certainly collides is not excluded but costs
+        ``relaxed_overlap_cost`` per metre of certain overlap, so that a plan is always found
+        when one exists at all, while clean connections are strongly preferred. The plan it finds
+        is then checked connection by connection with the exact test (:meth:`EdgeCache.reach`,
+        margin ``edge_margin``); a connection whose exact result is worse than its estimate is
+        re-priced with it (its exact overlap at zero margin) and the A* runs again, until the
+        plan it returns is priced exactly (at most ``max_restarts`` passes, within the budget)."""
         o = self.o
         t0 = time.perf_counter()
-        margin = o.relaxed_margin if relaxed else o.edge_margin
-        invalid: set[tuple] = self.cache.invalid.setdefault((round(margin, 6), self.p.hotspots), set())
-        total_exp = total_eval = 0
+        exact: dict[tuple, Reach] = self.cache.exact_prices.setdefault(self.p.hotspots, {})
+        total_exp = total_est = 0
         status = "exhausted"
+        best = None
         for _ in range(o.max_restarts):
-            plan, exp, ev, status = self._astar(relaxed, deadline, invalid, o.max_evaluations - total_eval)
+            plan, exp, est, status = self._astar(deadline, exact, o.max_evaluations - total_est)
             total_exp += exp
-            total_eval += ev
+            total_est += est
             if plan is None:
                 break
-            plan, bad = self._verify(plan, margin, relaxed)
-            total_eval += len(plan.steps)
-            if not bad:
-                return plan, SearchStats(total_exp, total_eval, time.perf_counter() - t0, "found")
-            invalid.update(bad)
-            if total_eval >= o.max_evaluations or (deadline is not None and time.perf_counter() > deadline):
+            plan, changed = self._verify(plan, exact)
+            best = plan
+            if not changed:
+                return plan, SearchStats(total_exp, total_est, time.perf_counter() - t0, "found")
+            if total_est >= o.max_evaluations or (deadline is not None and time.perf_counter() > deadline):
                 status = "budget"
                 break
         else:
             status = "budget"
-        return None, SearchStats(total_exp, total_eval, time.perf_counter() - t0, status)
+        # out of budget with a plan whose price is not final: still the best plan known
+        return best, SearchStats(total_exp, total_est, time.perf_counter() - t0, status if best is None else "found")
 
-    def _verify(self, plan: CandidatePlan, margin: float, relaxed: bool) -> tuple[CandidatePlan, list[tuple]]:
+    def _verify(self, plan: CandidatePlan, exact: dict) -> tuple[CandidatePlan, bool]:
         """Exact test of every connection of ``plan``: the plan with exact :class:`Reach` records,
-        and the keys of the connections that fail (none for the relaxed search)."""
+        and whether some connection turned out worse than estimated (then re-priced in ``exact``)."""
+        o = self.o
         poses, keys, clear = self.g.poses, self.g.keys, self.g.clearance
-        steps, bad = [], []
+        steps, changed = [], False
         prev = START
         for st in plan.steps:
             a, b, d = prev, st.node, st.direction
-            r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, margin, self.p.hotspots,
-                                 self.o.max_edge_length, (float(clear[a]), float(clear[b])), relaxed)
-            if not r.feasible and not relaxed:
-                bad.append((keys[a], keys[b], d))
+            key = (keys[a], keys[b], d)
+            if key in exact:
+                r = exact[key]
+            else:
+                ends = (float(clear[a]), float(clear[b]))
+                r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.edge_margin, self.p.hotspots,
+                                     o.max_edge_length, ends, False)
+                if not r.feasible:
+                    r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.relaxed_margin, self.p.hotspots,
+                                         o.max_edge_length, ends, True)
+                    r = replace(r, feasible=False)
+                exact[key] = r
+                if not r.feasible and st.reach.feasible or r.colliding > st.reach.colliding + 1e-9:
+                    changed = True
             steps.append(replace(st, reach=r))
             prev = st.node
-        return replace(plan, steps=tuple(steps)), bad
+        relaxed = any(not s.reach.feasible for s in steps)
+        return replace(plan, steps=tuple(steps), relaxed=relaxed), changed
 
-    def _astar(self, relaxed: bool, deadline: float | None, invalid: set, budget: int) -> tuple[CandidatePlan | None, int, int, str]:
+    def _astar(self, deadline: float | None, exact: dict, budget: int) -> tuple[CandidatePlan | None, int, int, str]:
         """One lazy A* pass; returns (plan or None, expansions, estimates, status)."""
         o = self.o
         poses, keys = self.g.poses, self.g.keys
@@ -469,9 +484,9 @@ class Planner:
             out_f, out_y, out_d = [], [], []
             for d in (1, -1):
                 # the real segment's guess is the forward Dubins path x -> y for d = +1, y -> x for
-                # d = -1, in either search direction; the screen gives its length
-                passes, dist, _, _ = scr[0] if d > 0 else scr[1]
-                cand = np.flatnonzero(mask & (passes | relaxed) & (dist <= o.max_edge_length))
+                # d = -1, in either search direction; the screen gives its length and overlap
+                passes, dist, _, colliding = scr[0] if d > 0 else scr[1]
+                cand = np.flatnonzero(mask & (dist <= o.max_edge_length) & np.isfinite(colliding))
                 ch = changes + (1 if gear not in (0, d) else 0)
                 if self.c.max_gear_changes is not None and ch > self.c.max_gear_changes:
                     continue
@@ -482,8 +497,9 @@ class Planner:
                     cd = cd[cd != dst]
                 if len(cd) == 0:
                     continue
+                overlap = np.where(passes[cd], 0.0, o.relaxed_overlap_cost * colliding[cd] + o.edge_clearance_cost)
                 f = (g_cost[sid] + dist[cd] + o.segment_cost + (o.gear_change_cost if gear not in (0, d) else 0.0)
-                     + node_extra[cd] + w * h[cd])
+                     + node_extra[cd] + overlap + w * h[cd])
                 out_f.append(f)
                 out_y.append(cd)
                 out_d.append(np.full(len(cd), d))
@@ -515,22 +531,18 @@ class Planner:
                 continue
             sid = rest[0]
             x, gear = states[sid][0], states[sid][1]
-            if kind == "lb":  # screened length bound -> estimated connection and cost
+            if kind == "lb":  # screened bound -> estimated (or exactly known) connection and its cost
                 _, y, d = rest
                 a, b, rg = self.real(x, y, d)
-                if (keys[a], keys[b], rg) in invalid:
-                    continue
                 if self.p.banned_edges and self._banned_edge(a, b, rg):
                     continue
-                r = self._estimate(x, y, d, a, b, rg)
-                estimated += 1
-                if not r.feasible and not relaxed:
-                    continue
+                r = exact.get((keys[a], keys[b], rg))
+                if r is None:
+                    r = self._estimate(x, y, d, a, b, rg)
+                    estimated += 1
                 robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2
-                if robustness == 0 and not relaxed:
-                    continue
                 extra = {0: 2.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
-                gc = g_cost[sid] + self.edge_cost(x, y, d, gear, r, relaxed) + extra
+                gc = g_cost[sid] + self.edge_cost(x, y, d, gear, r) + extra
                 heapq.heappush(heap, (gc + w * h[y], next(counter), "done", sid, y, d, r, gc))
                 continue
             # "done": a new state
@@ -546,7 +558,7 @@ class Planner:
             new = len(states) - 1
             expansions += 1
             if y == dst:
-                plan = self._backtrack(new, states, parent, via, g_cost, relaxed, expansions)
+                plan = self._backtrack(new, states, parent, via, g_cost, expansions)
                 if self._plan_banned(plan):
                     continue  # not closed: a different plan may still get there this way
                 self.last_states = states
@@ -559,15 +571,15 @@ class Planner:
     def _estimate(self, x: int, y: int, d: int, a: int, b: int, gear: int) -> Reach:
         """The screened connection of the step x -> y as an approximate :class:`Reach`."""
         passes, length, factor, colliding = self._screen(x)[0 if d > 0 else 1]
+        if not passes[y]:
+            return Reach(gear, False, float(factor[y]), float(length[y]), -math.inf, float(colliding[y]), math.inf)
         key = (self.g.keys[a], self.g.keys[b], gear, float(factor[y]))
         est = self.cache.estimates.get(key)
         if est is None:
             est = self.cache.connector.estimate(self.g.poses[a], self.g.poses[b], gear, float(factor[y]))
             self.cache.estimates[key] = est
         length_e, clearance, turn = est
-        ok = bool(passes[y])
-        return Reach(gear, ok, float(factor[y]), length_e, clearance if ok else -math.inf,
-                     0.0 if ok else float(colliding[y]), turn)
+        return Reach(gear, True, float(factor[y]), length_e, clearance, 0.0, turn)
 
     def _robust(self, sid: int, x: int, y: int, d: int, r: Reach, states, parent, via) -> int:
         """Robustness of the real segment that starts at an intermediate anchor, given how the
@@ -596,7 +608,7 @@ class Planner:
             return 2
         return 1 if self.cache.robust(*args, ROBUST_NEAR * radius, ROBUST_NEAR * tol) else 0
 
-    def _backtrack(self, sid, states, parent, via, g_cost, relaxed, expansions) -> CandidatePlan:
+    def _backtrack(self, sid, states, parent, via, g_cost, expansions) -> CandidatePlan:
         chain = []
         while parent[sid] >= 0:
             node, d, _, _ = states[sid]
@@ -607,6 +619,7 @@ class Planner:
             steps = [PlanStep(x, -d, r, c) for (x, y, d, r, c) in reversed(chain)]
         else:
             steps = [PlanStep(y, d, r, c) for (x, y, d, r, c) in chain]
+        relaxed = any(not s.reach.feasible for s in steps)
         return CandidatePlan(tuple(steps), float(sum(s.cost for s in steps)), relaxed, expansions)
 
     def _plan_banned(self, plan: CandidatePlan) -> bool:

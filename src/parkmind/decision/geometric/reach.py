@@ -38,6 +38,7 @@ COVER_DISCS = 4  # [-] discs covering the footprint (fast "surely free" test)
 INNER_POINTS = 4  # [-] axis points whose inscribed discs lie in the footprint (fast "surely colliding" test)
 SCREEN_SPACING = 0.5  # [m] about this far apart are the poses of the vectorised screen (longest path)
 SCREEN_MAX_SAMPLES = 60  # [-] at most this many interior poses per guess in the screen
+ESTIMATE_SPACING = 0.75  # [m] about this far apart are the poses of a cheap connection estimate
 COARSE_FACTOR = 4.0  # [-] the certain-collision screen samples paths this many times coarser
 SDF_ERROR_CELLS = 1.6  # [cells] error bound of the distance field (parkmind.geometry.sdf: 1.54 h on the grid)
 
@@ -237,6 +238,16 @@ class FreeSpace:
         ys = poses[:, None, 1] + s[:, None] * ox[None] + c[:, None] * oy[None]
         return self._sdf_fast(np.stack([xs, ys], axis=-1)).min(axis=1)
 
+    def clearance_nearest(self, poses: np.ndarray) -> np.ndarray:
+        """:meth:`clearance` with nearest-node lookups (up to ``h / sqrt(2)`` coarser; estimates)."""
+        poses = np.atleast_2d(poses)
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        ox, oy = self.outline[:, 0], self.outline[:, 1]
+        xs = poses[:, None, 0] + c[:, None] * ox[None] - s[:, None] * oy[None]
+        ys = poses[:, None, 1] + s[:, None] * ox[None] + c[:, None] * oy[None]
+        i, j, inside = self._grid_index(np.stack([xs, ys], axis=-1))
+        return np.where(inside, self.sdf.values[i, j], -1.0e3).min(axis=1)
+
     def openness(self, xy: np.ndarray) -> np.ndarray:
         """Distance [m] from points ``(..., 2)`` to the nearest obstacle or wall (the SDF)."""
         return self._sdf_fast(np.asarray(xy, dtype=float))
@@ -313,10 +324,10 @@ class Connector:
         length = float(lf[0])
         if not math.isfinite(length):
             return length, -math.inf, math.inf
-        k = int(min(SCREEN_MAX_SAMPLES, max(2, math.ceil(length / SCREEN_SPACING))))
+        k = int(min(SCREEN_MAX_SAMPLES, max(2, math.ceil(length / ESTIMATE_SPACING))))
         poses = dubins.sample(np.asarray(p, dtype=float)[None], turns, seg, radius, np.linspace(0.0, 1.0, k + 2)[1:-1])[0]
         turn = float(np.sum(np.abs(turns[0]) * seg[0]) / radius)
-        return length, float(np.min(self.free.clearance(poses))), turn
+        return length, float(np.min(self.free.clearance_nearest(poses))), turn
 
     def length(self, a, b, factor: float | None = None) -> float:
         """Length [m] of the forward Dubins path from ``a`` to ``b`` (radius ``factor x R_min``)."""
