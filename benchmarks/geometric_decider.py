@@ -53,7 +53,7 @@ def run_one(spec: str, feedback: bool, max_attempts: int, options: dict) -> dict
         attempts.append({
             "signature": sig,
             "status": a.result.status if a.result is not None else "no_plan",
-            "message": (a.result.message if a.result is not None else a.proposal.error or "")[:400],
+            "message": (a.result.message if a.result is not None else a.proposal.error or "")[:1500],
             "decide": a.timing["decide"],
             "solve": a.timing["solve"],
             "notes": list(a.proposal.notes),

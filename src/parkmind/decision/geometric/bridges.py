@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from parkmind.decision.geometric.candidates import Candidate, CandidateBuilder, arc_poses
-from parkmind.decision.geometric.planner import rs_distance
+from parkmind.decision.geometric.graph import rs_distance
 from parkmind.decision.geometric.reach import FreeSpace
 from parkmind.scene.pose import wrap_angle
 from parkmind.search.reeds_shepp import reeds_shepp_path

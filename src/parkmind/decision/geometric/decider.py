@@ -33,7 +33,8 @@ from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.planner import GOAL, START, CandidatePlan, EdgeCache, Graph, Planner
+from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph
+from parkmind.decision.geometric.planner import Planner
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
 from parkmind.errors import ConfigError, ParkmindError
@@ -132,7 +133,7 @@ class GeometricDecider(Decider):
         try:
             m = self.model(scene)
             rules = read_rules(tuple(context.knowledge), scene)
-            rev = Reviser(scene, m.free, o).revision(context)
+            rev = Reviser(scene, m.free, o, m.connector).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
             # grow the search from the more confined end (fewer connections to test there); the
             # other direction only if that finds nothing
@@ -156,7 +157,7 @@ class GeometricDecider(Decider):
             return Proposal(plan=None, error="geometric decider found no plan: no sequence of at most "
                             f"{planner.max_segments} single-gear segments connects start and goal through the "
                             "staging-pose candidates under the current rules", notes=tuple(notes))
-        maneuver = self._maneuver(scene, graph, plan)
+        maneuver = self._maneuver(scene, graph, plan, m.connector)
         overlapping = [i for i, st in enumerate(plan.steps) if not st.reach.feasible]
         notes.append(f"chosen: {_signature(plan)}, cost {plan.cost:.1f} m"
                      + (f" (the guesses of segments {overlapping} do not keep the {o.edge_margin:.2f} m margin; "
@@ -166,8 +167,13 @@ class GeometricDecider(Decider):
                         for s in maneuver.segments)
         return Proposal(plan=maneuver, raw=f"geometric plan {_signature(plan)}: {raw}", notes=tuple(notes))
 
-    def _maneuver(self, scene: Scene, graph: Graph, plan: CandidatePlan) -> ManeuverPlan:
-        texts = segment_rationales(scene, graph, plan)
+    def _maneuver(self, scene: Scene, graph: Graph, plan: CandidatePlan, connector: Connector) -> ManeuverPlan:
+        clear, prev = [], graph.poses[START]
+        for st in plan.steps:
+            b = graph.poses[st.node]
+            clear.append(connector.exact_clearance(prev, b, st.direction, st.reach.factor))
+            prev = b
+        texts = segment_rationales(scene, graph, plan, clear, self.options.edge_margin)
         segs = []
         for step, text in zip(plan.steps, texts):
             anchor = scene.goal if step.node == GOAL else Pose(*graph.poses[step.node])
@@ -183,7 +189,7 @@ class GeometricDecider(Decider):
             m = self.model(scene)
             probe = DecisionContext(attempt=context.attempt, max_attempts=context.max_attempts,
                                     history=((evidence.plan, Feedback("", evidence)),), feedback_enabled=True)
-            notes = Reviser(scene, m.free, self.options).revision(probe).notes
+            notes = Reviser(scene, m.free, self.options, m.connector).revision(probe).notes
             notes = [n for n in notes if "no feedback" not in n]
             text = diagnosis(scene, evidence, base, notes)
         except ParkmindError as exc:

@@ -19,6 +19,8 @@ import numpy as np
 
 TWO_PI = 2.0 * math.pi
 EPS = 1e-9
+SNAP = 0.5e-6  # [rad] OMPL's DUBINS_EPS / 2: angles this close to 2 pi are 0
+ZERO = -1e-7  # [-] OMPL's DUBINS_ZERO: squared lengths down to this count as 0 (rounding)
 # word -> turning direction of its three segments (+1 left, -1 right, 0 straight)
 WORDS = {
     "LSL": (1, 0, 1),
@@ -32,7 +34,10 @@ _TURNS = np.array(list(WORDS.values()), dtype=float)  # (6, 3)
 
 
 def _mod(x):
-    return np.mod(x, TWO_PI)
+    """Angle in [0, 2 pi), with values within ``SNAP`` below 2 pi snapped to 0 (as OMPL's
+    ``mod2pi``): an exact arc must not turn into a full loop by rounding."""
+    m = np.mod(x, TWO_PI)
+    return np.where(TWO_PI - m < SNAP, 0.0, m)
 
 
 def _words(alpha, beta, d):
@@ -45,24 +50,24 @@ def _words(alpha, beta, d):
         # LSL
         p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb)
         tmp = np.arctan2(cb - ca, d + sa - sb)
-        ok = p2 >= 0.0
+        ok = p2 >= ZERO
         out[0] = np.where(ok, [_mod(-alpha + tmp), np.sqrt(np.maximum(p2, 0.0)), _mod(beta - tmp)], np.nan)
         # RSR
         p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa)
         tmp = np.arctan2(ca - cb, d - sa + sb)
-        ok = p2 >= 0.0
+        ok = p2 >= ZERO
         out[1] = np.where(ok, [_mod(alpha - tmp), np.sqrt(np.maximum(p2, 0.0)), _mod(-beta + tmp)], np.nan)
         # LSR
         p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
         p = np.sqrt(np.maximum(p2, 0.0))
         tmp = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
-        ok = p2 >= 0.0
+        ok = p2 >= ZERO
         out[2] = np.where(ok, [_mod(-alpha + tmp), p, _mod(-beta + tmp)], np.nan)
         # RSL
         p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
         p = np.sqrt(np.maximum(p2, 0.0))
         tmp = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
-        ok = p2 >= 0.0
+        ok = p2 >= ZERO
         out[3] = np.where(ok, [_mod(alpha - tmp), p, _mod(beta - tmp)], np.nan)
         # RLR
         c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from parkmind.decision.base import FailureEvidence
-from parkmind.decision.geometric.planner import GOAL, START, CandidatePlan, Graph
+from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, Graph
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
 
@@ -30,8 +30,25 @@ def _deg(rad: float) -> float:
     return abs(math.degrees(rad))
 
 
-def segment_rationales(scene: Scene, graph: Graph, plan: CandidatePlan) -> list[str]:
-    """One rationale per segment of ``plan``."""
+def _guess_text(step, clearance: float | None, margin: float) -> str:
+    r = step.reach
+    c = f"{clearance:.2f} m" if clearance is not None and math.isfinite(clearance) else "some"
+    if r.feasible:
+        return f"its one-gear guess ({r.length:.1f} m) keeps {c} clearance"
+    if r.colliding <= 0.0 and r.intrusion > 0.0:
+        return (f"its one-gear guess ({r.length:.1f} m) comes {r.intrusion:.2f} m closer than asked to the place "
+                "of an earlier collision (the best the candidates allow)")
+    if r.colliding <= 0.0:
+        return (f"its one-gear guess ({r.length:.1f} m) passes closer than the {margin:.2f} m margin (closest "
+                f"{c}): tight, for the OCP to widen")
+    return (f"its one-gear guess ({r.length:.1f} m) overlaps the environment over {r.colliding:.1f} m of path, "
+            "for the OCP to push clear")
+
+
+def segment_rationales(scene: Scene, graph: Graph, plan: CandidatePlan, clearances: list[float | None] | None = None,
+                       margin: float = 0.06) -> list[str]:
+    """One rationale per segment of ``plan`` (``clearances``: exact smallest clearance of each
+    segment's guess [m], if known; ``margin`` the required one)."""
     out = []
     steps = plan.steps
     goal_clear = float(graph.clearance[GOAL])
@@ -44,9 +61,7 @@ def segment_rationales(scene: Scene, graph: Graph, plan: CandidatePlan) -> list[
         dist = float(math.hypot(*(pv[:2] - pu[:2])))
         turn = _deg(wrap_angle(pv[2] - pu[2]))
         mode = _mode(step.direction)
-        guess = (f"its one-gear guess ({step.reach.length:.1f} m) keeps {step.reach.clearance:.2f} m clearance"
-                 if step.reach.feasible else
-                 f"its one-gear guess still overlaps the environment over {step.reach.colliding:.1f} m, for the OCP to repair")
+        guess = _guess_text(step, None if clearances is None else clearances[i], margin)
         if v == GOAL:
             if len(steps) == 1:
                 text = (f"{mode} straight to the goal in one sweep ({dist:.1f} m, heading change {turn:.0f} deg): "

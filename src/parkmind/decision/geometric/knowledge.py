@@ -31,7 +31,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from parkmind.decision.geometric.planner import Constraints
+from parkmind.decision.geometric.graph import Constraints
 from parkmind.knowledge.base import KnowledgeEntry
 from parkmind.scene.scene import Scene
 

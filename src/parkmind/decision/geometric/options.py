@@ -45,7 +45,7 @@ class GeometricOptions:
     max_start_side: int = 160  # [-] start-side candidates kept
     # -- search and ranking
     max_segments: int = 8  # [-] longest plan proposed (the plan schema's MAX_SEGMENTS)
-    segment_cost: float = 2.0  # [m] per segment (each stop costs time)
+    segment_cost: float = 3.0  # [m] per segment (each stop costs time)
     gear_change_cost: float = 4.0  # [m] per gear change
     anchor_clearance_good: float = 1.0  # [m] anchor footprint clearance that earns no penalty (rho_cap)
     anchor_clearance_cost: float = 4.0  # [m] penalty of an anchor with no clearance (linear below the good value)
@@ -53,10 +53,12 @@ class GeometricOptions:
     edge_clearance_cost: float = 3.0  # [m] penalty of a path at the margin (linear below the good value)
     goal_turn_cost: float = 2.0  # [m per rad] heading change inside the final segment, times confinement
     relaxed_overlap_cost: float = 40.0  # [m per m] penalty per metre of guess path whose footprint overlaps
-    heuristic_weight: float = 1.5  # [-] weighted A*: f = g + w h (w > 1 trades optimality for speed)
+    tight_cost: float = 6.0  # [m] penalty of a guess that misses edge_margin (on top of the overlap)
+    heuristic_weight: float = 2.0  # [-] weighted A*: f = g + w h (w > 1 trades optimality for speed)
     max_expansions: int = 6000  # [-] search states expanded per plan, at most
-    max_evaluations: int = 8000  # [-] connections estimated per search, at most (deterministic budget)
-    max_restarts: int = 40  # [-] lazy A* passes per search (each excludes the connections that failed exactly)
+    max_evaluations: int = 5000  # [-] connections estimated per search, at most (deterministic budget)
+    max_restarts: int = 40  # [-] lazy A* passes per search (each re-prices the connections found worse)
+    exact_below: float = 0.15  # [m] connections estimated closer than this get the exact test at once
     time_budget: float = 10.0  # [s] wall-time safety cap of one search (the evaluation budget binds first)
     fragile_cost: float = 8.0  # [m] a connection whose guess turns into a loop from some starts in the terminal region
     # -- the grounding the OCP will apply (Algorithm 1 defaults), for the robustness of connections
@@ -68,6 +70,7 @@ class GeometricOptions:
     # -- revision
     hotspot_extra: float = 0.15  # [m] room beyond the reported shortfall around a collision
     hotspot_max: float = 0.60  # [m] largest required distance from a collision hot spot
+    hotspot_cost: float = 60.0  # [m per m] penalty per metre a guess intrudes into a hot spot's distance
     hotspot_reach: float = 3.0  # [m] a hot spot only constrains footprints within this distance
     mode_switch_cost: float = 6.0  # [m] penalty of keeping the final gear whose entry failed
     similar_position: float = 0.6  # [m] anchors closer than this count as the same anchor

@@ -1,32 +1,37 @@
 """Search over staging poses and mode sequences, and the ranking of candidate plans.
 
 The plan space: sequences ``start -> p_1 -> ... -> p_{N-1} -> goal`` of at most ``max_segments``
-single-gear segments, where every ``p_i`` is a staging-pose candidate (:mod:`.candidates`) and
-every segment passes the single-gear reachability test of :mod:`.reach` in its gear. This is a
-sparse search over *where the gear changes and stops are*; the motion in between is left to the
-segment OCP (there is no dense path here to sample anchors from).
+single-gear segments, every ``p_i`` a staging-pose candidate (:mod:`.candidates`,
+:mod:`.bridges`). This is a sparse search over *where the stops and gear changes are*; the
+motion in between is left to the segment OCP (there is no dense path to sample anchors from).
 
 Cost of a plan, in metres of driving (``GeometricOptions``):
 
-* the length of every segment's Dubins guess;
+* the length of every segment's Dubins guess (the OCP's initial guess);
 * ``segment_cost`` per segment and ``gear_change_cost`` per gear change;
 * per intermediate anchor, ``anchor_clearance_cost x (1 - clearance / anchor_clearance_good)``
   when its footprint clearance is below ``anchor_clearance_good`` (staging belongs in open
-  space; a roomy anchor also gets a wide terminal region in Algorithm 1);
+  space, where Algorithm 1 also grants a wide terminal region);
 * per segment, ``edge_clearance_cost x (1 - c / edge_clearance_good)`` when its guess passes
-  closer than ``edge_clearance_good``;
+  closer than ``edge_clearance_good``; a guess that misses ``edge_margin`` costs
+  ``relaxed_overlap_cost`` per metre of overlapping path plus ``edge_clearance_cost`` and
+  ``tight_cost`` (it stays
+  possible: the OCP can push a slightly colliding guess clear, but clean plans win);
+* ``fragile_cost`` (twice for the worst case) when a segment's guess turns into a loop if the
+  previous segment stops slightly short of its anchor (see :meth:`EdgeCache.robust`);
 * for the final segment, ``goal_turn_cost`` per radian of heading change times the confinement
-  of the goal (``1 - clearance / anchor_clearance_good``): major heading changes belong in open
-  areas, the confined goal region is for the final entry;
-* the penalties of a :class:`Penalties` object (revision after feedback, knowledge preferences);
-* relaxed search only: ``relaxed_overlap_cost`` per metre of colliding guess.
+  of the goal: major heading changes belong in open areas, the confined goal region is for the
+  final entry;
+* the revisions of :class:`Penalties` (failed attempts) and the rules of :class:`Constraints`.
 
-Search: lazy weighted A* (Cohen et al.'s lazy edge evaluation with partial expansion): the
-states are (candidate, gear of the last segment, segments so far, gear changes so far); each
-expanded state yields its successors one at a time in order of a lower bound (straight-line
-distance), a successor's Dubins length is computed when it reaches the top of the queue, and its
-collision test only after that. The heuristic is the Reeds-Shepp distance to the goal (a lower
-bound of any multi-gear path) plus one segment. It is deterministic: ties break on insertion order.
+Search: weighted A* (``heuristic_weight``) with partial expansion and lazy edge evaluation
+(LazySP, Dellin & Srinivasa 2016): states are (candidate, gear of the last segment, segments,
+gear changes); an expanded state yields its successors one at a time, ordered by a bound from a
+vectorised screen of all its connections (:meth:`Connector.screen`); a successor gets a cheap
+estimate when it reaches the top of the queue; the exact test runs only on the connections of a
+plan the A* returns, which is re-searched if one of them turns out worse. The heuristic is the
+larger of the Reeds-Shepp distance and the free-space distance (:mod:`.heuristic`) plus one
+segment. Deterministic: ties break on node index and insertion order.
 """
 
 from __future__ import annotations
@@ -35,207 +40,33 @@ import heapq
 import itertools
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
-import ompl.base as ob
 
-from parkmind.decision.geometric.candidates import Candidate
+from parkmind.decision.geometric.graph import (
+    GOAL,
+    ROBUST_NEAR,
+    START,
+    CandidatePlan,
+    Constraints,
+    EdgeCache,
+    Graph,
+    Penalties,
+    PlanStep,
+    SearchStats,
+    similar,
+)
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.reach import OMPL_BOUND, Connector, HotSpot, Reach, point_rect_distance
+from parkmind.decision.geometric.reach import Reach, point_rect_distance
 from parkmind.scene.pose import wrap_angle
 
-START, GOAL = 0, 1  # node indices of the start and the goal in every graph
+GREEDY_WEIGHT = 6.0  # [-] heuristic weight of the fallback pass when the budget ends before any plan
+GREEDY_BUDGET = 1500  # [-] connections that fallback pass may estimate
 
-
-def rs_distance(a, poses: np.ndarray, r_min: float) -> np.ndarray:
-    """Reeds-Shepp distance [m] from pose ``a`` to each of ``poses`` ``(N, 3)`` (OMPL)."""
-    rs = ob.ReedsSheppStateSpace(r_min)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(-OMPL_BOUND)
-    bounds.setHigh(OMPL_BOUND)
-    rs.setBounds(bounds)
-    sa, sb = rs.allocState(), rs.allocState()
-    sa.setX(float(a[0])), sa.setY(float(a[1])), sa.setYaw(float(a[2]))
-    out = np.empty(len(poses))
-    for i, p in enumerate(np.atleast_2d(poses)):
-        sb.setX(float(p[0])), sb.setY(float(p[1])), sb.setYaw(float(p[2]))
-        out[i] = rs.distance(sa, sb)
-    return out
-
-
-@dataclass(frozen=True)
-class Constraints:
-    """Hard rules on the mode sequence (from knowledge tags); ``None`` = free."""
-
-    final_modes: frozenset[int] = frozenset({1, -1})
-    first_modes: frozenset[int] = frozenset({1, -1})
-    max_segments: int | None = None
-    max_gear_changes: int | None = None
-    stage: str | None = None  # "far_side", "near_side", "open_side": where the last staging pose lies
-    stage_forbidden: frozenset[str] = frozenset()
-
-
-@dataclass
-class Penalties:
-    """Soft and hard revisions of the ranking (from feedback and from earlier attempts)."""
-
-    hotspots: tuple[HotSpot, ...] = ()
-    node_penalty: list[tuple[np.ndarray, float, float, float]] = field(default_factory=list)  # pose, dpos, dth, cost
-    banned_edges: list[tuple[np.ndarray, np.ndarray, int]] = field(default_factory=list)  # from, to, gear
-    final_mode_cost: dict[int, float] = field(default_factory=dict)  # gear -> extra cost of the final segment
-    banned_plans: list[tuple[tuple[int, ...], np.ndarray]] = field(default_factory=list)  # gears, anchors (N-1, 3)
-    similar_position: float = 0.6  # [m]
-    similar_heading: float = math.radians(12.0)  # [rad]
-
-
-@dataclass(frozen=True)
-class PlanStep:
-    """One segment of a candidate plan: drive to node ``node`` in ``direction``."""
-
-    node: int
-    direction: int
-    reach: Reach
-    cost: float  # [m] this segment's share of the plan cost
-
-
-@dataclass(frozen=True)
-class CandidatePlan:
-    """A ranked candidate plan over the graph's nodes."""
-
-    steps: tuple[PlanStep, ...]
-    cost: float  # [m]
-    relaxed: bool  # found by the relaxed search (some guess collides)
-    expansions: int
-
-    @property
-    def gears(self) -> tuple[int, ...]:
-        return tuple(s.direction for s in self.steps)
-
-    @property
-    def gear_changes(self) -> int:
-        return sum(1 for a, b in zip(self.gears, self.gears[1:]) if a != b)
-
-
-class Graph:
-    """Nodes of one search: start (0), goal (1), then the staging-pose candidates."""
-
-    def __init__(self, start: Candidate, goal: Candidate, candidates: list[Candidate], r_min: float,
-                 ground: GoalDistance | None = None):
-        self.nodes: list[Candidate] = [start, goal, *candidates]
-        self.poses = np.array([c.pose for c in self.nodes], dtype=float)
-        self.clearance = np.array([c.clearance for c in self.nodes], dtype=float)
-        self.r_min = r_min
-        self.ground_model = ground
-        self.ground = np.zeros(len(self.nodes)) if ground is None else ground.distance(self.poses[:, :2])
-        self.ground[GOAL] = 0.0
-        self.keys = [tuple(round(float(v), 6) for v in p) for p in self.poses]
-        self.screens: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}  # node -> screen
-        rs = ob.ReedsSheppStateSpace(r_min)
-        bounds = ob.RealVectorBounds(2)
-        bounds.setLow(-OMPL_BOUND)
-        bounds.setHigh(OMPL_BOUND)
-        rs.setBounds(bounds)
-        a, b = rs.allocState(), rs.allocState()
-        g = self.poses[GOAL]
-        b.setX(g[0]), b.setY(g[1]), b.setYaw(g[2])
-        h = np.empty(len(self.nodes))
-        for i, p in enumerate(self.poses):
-            a.setX(p[0]), a.setY(p[1]), a.setYaw(p[2])
-            h[i] = rs.distance(a, b)
-        self._rs = rs
-        # [m] lower bound of the path length to the goal: Reeds-Shepp (kinematics, no obstacles)
-        # or the free-space distance of the reference point (obstacles, no kinematics)
-        self.to_goal = np.maximum(h, self.ground)
-
-    def rs_from(self, i: int) -> np.ndarray:
-        """Reeds-Shepp distance [m] from node ``i`` to every node."""
-        a, b = self._rs.allocState(), self._rs.allocState()
-        p = self.poses[i]
-        a.setX(p[0]), a.setY(p[1]), a.setYaw(p[2])
-        out = np.empty(len(self.nodes))
-        for j, q in enumerate(self.poses):
-            b.setX(q[0]), b.setY(q[1]), b.setYaw(q[2])
-            out[j] = self._rs.distance(a, b)
-        return out
-
-    def __len__(self) -> int:
-        return len(self.nodes)
-
-    def with_nodes(self, extra: list[Candidate]) -> "Graph":
-        """A new graph with ``extra`` candidates appended (node numbers of this one stay valid)."""
-        return Graph(self.nodes[START], self.nodes[GOAL], self.nodes[2:] + list(extra), self.r_min, self.ground_model)
-
-
-class EdgeCache:
-    """Reachability results keyed by the two poses (:attr:`Graph.keys`), the gear, the margin and
-    the hot spots: independent of node numbering, so revisions may add nodes without
-    invalidating it, and shared by every search on the scene."""
-
-    def __init__(self, connector: Connector):
-        self.connector = connector
-        self._reach: dict[tuple, Reach] = {}
-        self._length: dict[tuple, float] = {}
-        self._robust: dict[tuple, bool] = {}
-        self.exact_prices: dict[tuple, dict] = {}  # hot spots -> {connection: exact Reach} found worse than estimated
-        self.estimates: dict[tuple, tuple[float, float, float]] = {}  # cheap (length, clearance, turn) per guess
-
-    def length(self, ka: tuple, kb: tuple, a, b, d: int) -> float:
-        key = (ka, kb, d)
-        if key not in self._length:
-            self._length[key] = self.connector.length(b, a) if d < 0 else self.connector.length(a, b)
-        return self._length[key]
-
-    def reach(self, ka: tuple, kb: tuple, a, b, d: int, margin: float, hotspots: tuple[HotSpot, ...],
-              max_length: float, end_clearance: tuple[float, float], need_overlap: bool) -> Reach:
-        key = (ka, kb, d, round(margin, 6), hotspots, need_overlap)
-        if key not in self._reach:
-            self._reach[key] = self.connector.reach(a, b, d, margin, hotspots, max_length, end_clearance, need_overlap)
-        return self._reach[key]
-
-    def robust(self, ka: tuple, kb: tuple, a, b, d: int, r: Reach, arrival: int, turn_sign: float,
-               radius: float, heading_tol: float) -> bool:
-        """Whether the guess a -> b keeps about its length when the previous segment (driven in
-        gear ``arrival``, turning with sign ``turn_sign``) stops short of ``a`` inside its
-        terminal region: ``radius`` [m] before it along its path, or ``heading_tol`` [rad] less
-        turned, or both (where the segment OCP tends to stop: the terminal penalty is traded
-        against path length and steering). Dubins paths jump to a loop when the start passes the
-        point where the turn must begin; the OCP cannot repair a loop in a confined space."""
-        key = (ka, kb, d, r.factor, arrival, turn_sign, round(radius, 3), round(heading_tol, 3))
-        if key not in self._robust:
-            c = self.connector
-            slack = ROBUST_LOOP_FRACTION * 2.0 * math.pi * c.free.vehicle.min_turning_radius * r.factor
-            ok = True
-            back = (-arrival * radius * math.cos(a[2]), -arrival * radius * math.sin(a[2]))
-            dth = -turn_sign * heading_tol
-            for p in ((a[0], a[1], a[2] + dth), (a[0] + back[0], a[1] + back[1], a[2]),
-                      (a[0] + back[0], a[1] + back[1], a[2] + dth)):
-                length = c.length(b, p, r.factor) if d < 0 else c.length(p, b, r.factor)
-                if length > r.length + slack:
-                    ok = False
-                    break
-            self._robust[key] = ok
-        return self._robust[key]
-
-    def __len__(self) -> int:
-        return len(self._reach)
-
-
-ROBUST_LOOP_FRACTION = 0.3  # [-] a perturbed guess longer by this fraction of a full circle counts as a loop
-ROBUST_NEAR = 0.3  # [-] fraction of the terminal region a connection must at least be robust over
-
-
-def _similar(poses: np.ndarray, pose: np.ndarray, dpos: float, dth: float) -> np.ndarray:
-    return (np.hypot(poses[:, 0] - pose[0], poses[:, 1] - pose[1]) < dpos) & (np.abs(wrap_angle(poses[:, 2] - pose[2])) < dth)
-
-
-@dataclass(frozen=True)
-class SearchStats:
-    expansions: int
-    edges_evaluated: int
-    time: float  # [s]
-    status: str  # "found", "exhausted", "budget"
+__all__ = ["GOAL", "START", "CandidatePlan", "Constraints", "EdgeCache", "Graph", "Penalties", "Planner",
+           "PlanStep", "SearchStats"]
 
 
 class Planner:
@@ -262,7 +93,7 @@ class Planner:
         # per-node cost of using it as an intermediate anchor
         self.node_cost = o.anchor_clearance_cost * np.clip(1.0 - clear / o.anchor_clearance_good, 0.0, 1.0)
         for pose, dpos, dth, cost in penalties.node_penalty:
-            self.node_cost = self.node_cost + cost * _similar(graph.poses, pose, dpos, dth)
+            self.node_cost = self.node_cost + cost * similar(graph.poses, pose, dpos, dth)
         self.node_cost[START] = self.node_cost[GOAL] = 0.0
         self.usable = np.ones(n, dtype=bool)
         veh = cache.connector.free.vehicle
@@ -301,7 +132,7 @@ class Planner:
         pa, pb = self.g.poses[a], self.g.poses[b]
         dp, dh = self.p.similar_position, self.p.similar_heading
         for ba, bb, gear in self.p.banned_edges:
-            if gear == d and _similar(pa[None], ba, dp, dh)[0] and _similar(pb[None], bb, dp, dh)[0]:
+            if gear == d and similar(pa[None], ba, dp, dh)[0] and similar(pb[None], bb, dp, dh)[0]:
                 return True
         return False
 
@@ -357,7 +188,8 @@ class Planner:
         if r.feasible:
             cost += o.edge_clearance_cost * float(np.clip(1.0 - r.clearance / o.edge_clearance_good, 0.0, 1.0))
         else:
-            cost += o.relaxed_overlap_cost * r.colliding + o.edge_clearance_cost
+            cost += (o.relaxed_overlap_cost * r.colliding + o.hotspot_cost * r.intrusion
+                     + o.edge_clearance_cost + o.tight_cost)
         a, b, _ = self.real(x, y, d)
         if b == GOAL:
             cost += o.goal_turn_cost * self.goal_confinement * r.turn
@@ -406,14 +238,20 @@ class Planner:
         total_exp = total_est = 0
         status = "exhausted"
         best = None
+        weight = o.heuristic_weight
         for _ in range(o.max_restarts):
-            plan, exp, est, status = self._astar(deadline, exact, o.max_evaluations - total_est)
+            plan, exp, est, status = self._astar(deadline, exact, o.max_evaluations - total_est, weight)
+            if plan is None and status == "budget" and best is None and weight < GREEDY_WEIGHT:
+                # out of budget before any plan: one greedy pass (much larger heuristic weight)
+                plan, exp2, est2, status = self._astar(deadline, exact, GREEDY_BUDGET, GREEDY_WEIGHT)
+                exp, est, weight = exp + exp2, est + est2, GREEDY_WEIGHT
             total_exp += exp
             total_est += est
             if plan is None:
                 break
             plan, changed = self._verify(plan, exact)
-            best = plan
+            if best is None or plan.cost < best.cost:
+                best = plan
             if not changed:
                 return plan, SearchStats(total_exp, total_est, time.perf_counter() - t0, "found")
             if total_est >= o.max_evaluations or (deadline is not None and time.perf_counter() > deadline):
@@ -421,7 +259,7 @@ class Planner:
                 break
         else:
             status = "budget"
-        # out of budget with a plan whose price is not final: still the best plan known
+        # out of budget before the prices settled: the cheapest exactly priced plan seen
         return best, SearchStats(total_exp, total_est, time.perf_counter() - t0, status if best is None else "found")
 
     def _verify(self, plan: CandidatePlan, exact: dict) -> tuple[CandidatePlan, bool]:
@@ -437,27 +275,46 @@ class Planner:
             if key in exact:
                 r = exact[key]
             else:
-                ends = (float(clear[a]), float(clear[b]))
-                r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.edge_margin, self.p.hotspots,
-                                     o.max_edge_length, ends, False)
-                if not r.feasible:
-                    r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.relaxed_margin, self.p.hotspots,
-                                         o.max_edge_length, ends, True)
-                    r = replace(r, feasible=False)
-                exact[key] = r
-                if not r.feasible and st.reach.feasible or r.colliding > st.reach.colliding + 1e-9:
+                r = self._exact(a, b, d, exact)
+                if ((not r.feasible and st.reach.feasible) or r.colliding > st.reach.colliding + 1e-9
+                        or r.intrusion > st.reach.intrusion + 1e-9):
                     changed = True
             steps.append(replace(st, reach=r))
             prev = st.node
         relaxed = any(not s.reach.feasible for s in steps)
-        return replace(plan, steps=tuple(steps), relaxed=relaxed), changed
+        # re-price with the exact records (the robustness terms are kept from the search)
+        priced, prev_node, prev_gear = [], START, 0
+        for old, new in zip(plan.steps, steps):
+            x, y, d = self._search_step(prev_node, new.node, new.direction)
+            delta = self.edge_cost(x, y, d, prev_gear, new.reach) - self.edge_cost(x, y, d, prev_gear, old.reach)
+            priced.append(replace(new, cost=new.cost + delta))
+            prev_node, prev_gear = new.node, new.direction
+        return replace(plan, steps=tuple(priced), relaxed=relaxed, cost=float(sum(p.cost for p in priced))), changed
 
-    def _astar(self, deadline: float | None, exact: dict, budget: int) -> tuple[CandidatePlan | None, int, int, str]:
-        """One lazy A* pass; returns (plan or None, expansions, estimates, status)."""
+    def _exact(self, a: int, b: int, d: int, exact: dict) -> Reach:
+        """Exact record of the real segment a -> b (kept in ``exact``): the margin test; if it fails,
+        the overlap at ``relaxed_margin`` and the hot-spot intrusion, which price it."""
+        o = self.o
+        poses, keys, clear = self.g.poses, self.g.keys, self.g.clearance
+        ends = (float(clear[a]), float(clear[b]))
+        r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.edge_margin, self.p.hotspots,
+                             o.max_edge_length, ends, False)
+        if not r.feasible:
+            r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.relaxed_margin, self.p.hotspots,
+                                 o.max_edge_length, ends, True)
+            r = replace(r, feasible=False)
+        exact[(keys[a], keys[b], d)] = r
+        return r
+
+    def _search_step(self, a: int, b: int, gear: int) -> tuple[int, int, int]:
+        """The search step (x, y, d) of the real segment a -> b in ``gear`` (inverse of :meth:`real`)."""
+        return (b, a, -gear) if self.backward else (a, b, gear)
+
+    def _astar(self, deadline: float | None, exact: dict, budget: int, w: float) -> tuple[CandidatePlan | None, int, int, str]:
+        """One lazy A* pass (heuristic weight ``w``); returns (plan or None, expansions, estimates, status)."""
         o = self.o
         poses, keys = self.g.poses, self.g.keys
         n = len(self.g)
-        w = o.heuristic_weight
         src, dst = self.src, self.dst
         counter = itertools.count()
         heap: list = []
@@ -497,7 +354,8 @@ class Planner:
                     cd = cd[cd != dst]
                 if len(cd) == 0:
                     continue
-                overlap = np.where(passes[cd], 0.0, o.relaxed_overlap_cost * colliding[cd] + o.edge_clearance_cost)
+                overlap = np.where(passes[cd], 0.0, o.relaxed_overlap_cost * colliding[cd] + o.edge_clearance_cost
+                                   + o.tight_cost)
                 f = (g_cost[sid] + dist[cd] + o.segment_cost + (o.gear_change_cost if gear not in (0, d) else 0.0)
                      + node_extra[cd] + overlap + w * h[cd])
                 out_f.append(f)
@@ -540,6 +398,8 @@ class Planner:
                 if r is None:
                     r = self._estimate(x, y, d, a, b, rg)
                     estimated += 1
+                    if r.feasible and (r.clearance < o.exact_below or self.p.hotspots):
+                        r = self._exact(a, b, rg, exact)  # the estimate cannot tell: test it now
                 robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2
                 extra = {0: 2.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
                 gc = g_cost[sid] + self.edge_cost(x, y, d, gear, r) + extra
@@ -628,7 +488,7 @@ class Planner:
         for gears, banned in self.p.banned_plans:
             if gears != plan.gears:
                 continue
-            if len(banned) == 0 or all(_similar(anchors[i:i + 1], banned[i], self.p.similar_position,
+            if len(banned) == 0 or all(similar(anchors[i:i + 1], banned[i], self.p.similar_position,
                                                  self.p.similar_heading)[0] for i in range(len(banned))):
                 return True
         return False

@@ -26,6 +26,7 @@ import numpy as np
 import ompl.base as ob
 
 from parkmind.decision.geometric import dubins
+from parkmind.geometry.clearance import clearances
 from parkmind.geometry.cspace import in_cfree_many
 from parkmind.geometry.sdf import SignedDistanceField
 from parkmind.scene.scene import Scene
@@ -64,8 +65,9 @@ class Reach:
     factor: float  # radius factor of the chosen guess (x R_min)
     length: float  # [m] its length
     clearance: float  # [m] approximate smallest footprint clearance along it
-    colliding: float  # [m] path length whose footprints fail the test (0 if feasible)
+    colliding: float  # [m] path length whose footprints fail the margin test (0 if feasible)
     turn: float  # [rad] total absolute heading change along it
+    intrusion: float = 0.0  # [m] deepest intrusion into a hot spot's required distance (0 if none)
 
 
 def inflated_vehicle(vehicle: VehicleParams, margin: float) -> VehicleParams:
@@ -209,6 +211,17 @@ class FreeSpace:
             ok[sel] = in_cfree_many(self.grown(float(m)), poses[sel])
         return ok
 
+    def intrusion(self, poses: np.ndarray, hotspots) -> float:
+        """Deepest intrusion [m] of the footprints of ``poses`` into the required distance of any
+        hot spot (0 if all keep it)."""
+        deepest = 0.0
+        for h in hotspots:
+            near = np.hypot(poses[:, 0] - h.point[0], poses[:, 1] - h.point[1]) <= h.reach + self.vehicle.circumradius
+            if np.any(near):
+                dist = point_rect_distance(self.vehicle, poses[near], h.point)
+                deepest = max(deepest, float(np.max(h.distance - dist)))
+        return deepest
+
     def _hotspots_ok(self, poses: np.ndarray, hotspots) -> np.ndarray:
         ok = np.ones(len(poses), dtype=bool)
         for h in hotspots:
@@ -329,6 +342,13 @@ class Connector:
         turn = float(np.sum(np.abs(turns[0]) * seg[0]) / radius)
         return length, float(np.min(self.free.clearance_nearest(poses))), turn
 
+    def exact_clearance(self, a, b, direction: int, factor: float) -> float:
+        """Exact smallest signed footprint clearance [m] along one guess (shapely, every
+        ``sample_spacing``; ends excluded), for rationales."""
+        poses = self.path(np.asarray(a, dtype=float), np.asarray(b, dtype=float), direction, factor)
+        inner = poses[1:-1]
+        return float(np.min(clearances(self.free.scene, inner))) if len(inner) else math.inf
+
     def length(self, a, b, factor: float | None = None) -> float:
         """Length [m] of the forward Dubins path from ``a`` to ``b`` (radius ``factor x R_min``)."""
         space, sa, sb, _ = self._spaces[self.factors[0] if factor is None else factor]
@@ -362,10 +382,15 @@ class Connector:
               need_overlap: bool = False) -> Reach:
         """Test the single-gear connection a -> b (see the module docstring). The first radius
         whose guess passes wins (the OCP prefers the shortest collision-free guess); if none
-        passes, the guess with the least colliding length is reported."""
+        passes, the guess with the least colliding length (then hot-spot intrusion) is reported.
+        With ``need_overlap`` the colliding length is measured exactly (no early exit)."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         best: Reach | None = None
+
+        def better(cand: Reach) -> bool:
+            return best is None or (cand.colliding, cand.intrusion) < (best.colliding, best.intrusion)
+
         for f in self.factors:
             length = self.length(b, a, f) if direction < 0 else self.length(a, b, f)
             if length > max_length:
@@ -377,22 +402,20 @@ class Connector:
                 hit = self.free.surely_hit(coarse[1:-1]) if len(coarse) > 2 else np.zeros(0, dtype=bool)
                 if np.any(hit):
                     cand = Reach(direction, False, f, length, -math.inf, COARSE_FACTOR * self.spacing * float(hit.sum()), math.inf)
-                    if best is None or cand.colliding < best.colliding:
-                        best = cand
+                    best = cand if better(cand) else best
                     continue
             poses = self.path(a, b, direction, f)
-            ok = self._check(poses, margin, hotspots, end_clearance, stop=not need_overlap)
+            ok = self._check(poses, margin, (), end_clearance, stop=not need_overlap)
             colliding = float(np.count_nonzero(~ok)) * self.spacing
+            intrusion = self.free.intrusion(poses, hotspots)
             turn = float(np.sum(np.abs(np.diff(np.unwrap(poses[:, 2])))))
-            if colliding == 0.0:
+            if colliding == 0.0 and intrusion == 0.0:
                 inner = poses[1:-1:2]
                 clear = float(np.min(self.free.clearance(inner))) if len(inner) else math.inf
                 return Reach(direction, True, f, length, clear, 0.0, turn)
-            cand = Reach(direction, False, f, length, -math.inf, colliding, turn)
-            if best is None or cand.colliding < best.colliding:
-                best = cand
+            cand = Reach(direction, False, f, length, -math.inf, colliding, turn, intrusion)
+            best = cand if better(cand) else best
         return best
-
 
     def _check(self, poses: np.ndarray, margin: float, hotspots, end_clearance=None, stop: bool = True) -> np.ndarray:
         """Margin test of a path whose end poses may themselves be tighter than the margin: within

@@ -10,8 +10,9 @@ and, when feedback is enabled, its :class:`~parkmind.decision.base.FailureEviden
   next proposal is the next candidate of the ranking, not a near copy;
 * a **collision** (solver worst violation against an obstacle or the boundary, or a validator
   collision/boundary error) becomes a :class:`~.reach.HotSpot` at the environment point the
-  footprint hit: later footprints nearby keep ``edge_margin + shortfall + hotspot_extra`` from it
-  (at most ``hotspot_max``), which gives the named obstacle more room; the anchors at both ends
+  footprint hit: later footprints nearby keep from it what the failed segment's guess kept there
+  (at least ``edge_margin``) plus the shortfall and ``hotspot_extra`` (at most ``hotspot_max``),
+  which gives the named obstacle more room; the anchors at both ends
   of the failed segment are also offered **shifted away** from the hot spot by the shortfall
   plus ``hotspot_extra`` (times ``shift_steps``) and the original anchors are penalised;
 * a segment that **missed its terminal region** (or stopped on iterations / solver failure), or
@@ -32,8 +33,8 @@ import shapely
 from parkmind.decision.base import DecisionContext, FailureEvidence
 from parkmind.decision.geometric.candidates import Candidate
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.planner import Penalties
-from parkmind.decision.geometric.reach import FreeSpace, HotSpot
+from parkmind.decision.geometric.graph import Penalties
+from parkmind.decision.geometric.reach import Connector, FreeSpace, HotSpot, point_rect_distance
 from parkmind.geometry.cspace import scene_index
 from parkmind.geometry.footprint import footprint
 from parkmind.scene.pose import wrap_angle
@@ -101,10 +102,11 @@ def hit_point(scene: Scene, pose: np.ndarray, obstacle: int | None, edge: int | 
 class Reviser:
     """Builds the :class:`Revision` of one decision context."""
 
-    def __init__(self, scene: Scene, free: FreeSpace, options: GeometricOptions):
+    def __init__(self, scene: Scene, free: FreeSpace, options: GeometricOptions, connector: Connector | None = None):
         self.scene = scene
         self.free = free
         self.o = options
+        self.connector = connector or Connector(free, options.radius_factors, options.sample_spacing)
 
     def revision(self, context: DecisionContext) -> Revision:
         o = self.o
@@ -136,7 +138,8 @@ class Reviser:
             hot = None
             if w.get("kind") in ("obstacle", "boundary") and w.get("pose") is not None:
                 hot = self._hotspot(_local_pose(self.scene, w["pose"]), w.get("obstacle"), w.get("edge"),
-                                    float(w.get("amount") or 0.0), f"attempt {k + 1}, segment {i}")
+                                    float(w.get("amount") or 0.0), f"attempt {k + 1}, segment {i}",
+                                    self._guess(i, gears, anchors))
             self._segment_failed(rev, k, i, gears, anchors, hot, ev.segment_status or "", w)
         elif ev.stage == "validate":
             by_segment: dict[int, list[dict]] = {}
@@ -151,17 +154,32 @@ class Reviser:
                         obstacle = e.get("obstacle") if e.get("kind") == "collision" else None
                         edge = e.get("obstacle") if e.get("kind") == "boundary" else None
                         hot = self._hotspot(_local_pose(self.scene, e["pose"]), obstacle, edge,
-                                            float(e.get("amount") or 0.0), f"attempt {k + 1}, segment {i}")
+                                            float(e.get("amount") or 0.0), f"attempt {k + 1}, segment {i}",
+                                            self._guess(i, gears, anchors))
                         break
                 status = "collision" if hot is not None else "validation_" + errors[0].get("kind", "error")
                 self._segment_failed(rev, k, i, gears, anchors, hot, status, {})
 
-    def _hotspot(self, pose: np.ndarray, obstacle, edge, amount: float, source: str) -> HotSpot | None:
+    def _guess(self, i: int, gears, anchors) -> np.ndarray | None:
+        """Poses of the failed segment's own initial guess (from its nominal start anchor)."""
+        if not 0 <= i < len(gears):
+            return None
+        a = self.scene.start.as_array() if i == 0 else anchors[i - 1]
+        return self.connector.path(a, anchors[i], gears[i], self.o.radius_factors[0])
+
+    def _hotspot(self, pose: np.ndarray, obstacle, edge, amount: float, source: str,
+                 guess: np.ndarray | None = None) -> HotSpot | None:
+        """The hot spot of a collision at ``pose``: footprints keep ``edge_margin`` -- or as much as
+        the failed segment's guess kept there, if more (the OCP strayed from it) -- plus the
+        shortfall ``amount`` and ``hotspot_extra`` from the hit point (at most ``hotspot_max``)."""
         o = self.o
         point = hit_point(self.scene, pose, obstacle, edge)
         if point is None:
             return None
-        distance = min(o.hotspot_max, o.edge_margin + max(amount, 0.0) + o.hotspot_extra)
+        kept = o.edge_margin
+        if guess is not None and len(guess):
+            kept = max(kept, float(np.min(point_rect_distance(self.scene.vehicle, guess, point))))
+        distance = min(o.hotspot_max, kept + max(amount, 0.0) + o.hotspot_extra)
         return HotSpot((float(point[0]), float(point[1])), float(distance), obstacle, o.hotspot_reach, source)
 
     def _segment_failed(self, rev: Revision, k: int, i: int, gears, anchors, hot: HotSpot | None,
