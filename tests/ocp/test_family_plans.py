@@ -1,7 +1,8 @@
 """Fixed plan files (tests/ocp/plans/<scene>.json), one per built-in family, solve and validate.
 
-The files are plain maneuver plans (anchor, mode, rationale). They were first proposed by the
-geometric decider and are kept as fixed inputs: this test exercises only the low-level layer
+The files are plain maneuver plans (anchor, mode, rationale). Six were first proposed by the
+geometric decider; dead-end-05 and l-corridor-04 take their anchors at the gear changes (and
+mid-points) of a Hybrid A* route. All are kept as fixed inputs: this test exercises only the low-level layer
 (grounding, sequential OCPs, validation) and does not run any decider.
 """
 
@@ -29,6 +30,7 @@ def test_fixed_plan_solves_and_validates(path):
     assert res.metrics.gear_shifts == mode_changes  # each segment drives in its own mode
 
 
-def test_the_fixtures_cover_several_families():
-    families = {load_scene(p.stem).family for p in PLANS}
-    assert len(families) >= 6, families
+def test_the_fixtures_cover_every_family():
+    from parkmind.scene.builtin import FAMILIES
+
+    assert {load_scene(p.stem).family for p in PLANS} == set(FAMILIES)

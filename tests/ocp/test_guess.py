@@ -69,7 +69,9 @@ def _scene():
 def test_candidates_are_sorted_by_collision_then_length():
     scene = _scene()
     cands = path_candidates(scene, np.array([3.0, 7.0, 0.0]), np.array([11.0, 8.5, 0.0]), 1)
-    assert [c.radius for c in sorted(cands, key=lambda c: c.radius)] == pytest.approx([R, 1.3 * R, 1.8 * R])
+    dubins = [c for c in cands if c.kind == "dubins"]
+    assert [c.radius for c in sorted(dubins, key=lambda c: c.radius)] == pytest.approx([R, 1.3 * R, 1.8 * R])
+    assert [c.kind for c in cands].count("hermite") == 1
     keys = [(round(c.collision, 6), c.length) for c in cands]
     assert keys == sorted(keys)
     assert cands[0].collision == 0.0
@@ -89,3 +91,30 @@ def test_knot_guess_starts_at_x_init_and_stops_at_the_anchor(direction):
     assert np.all(direction * k.X[:, 3] >= 0.0)
     assert k.T >= cand.length / 1.0  # never faster than the cruise speed
     assert np.all(np.abs(k.U[:, 0]) <= VEH.max_accel) and np.all(np.abs(k.U[:, 1]) <= VEH.max_steer_rate)
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_hermite_candidate_joins_the_poses_in_the_direction_of_travel(direction):
+    """A short move with a heading change: the Hermite guess stays near the two poses, while the
+    shortest Dubins path loops (a multi-point-turn step)."""
+    from parkmind.ocp.guess import hermite_path
+
+    start, anchor = np.array([0.0, 0.0, 0.0]), np.array([1.5 * direction, 0.3, 0.25])
+    s, poses, delta = hermite_path(start, anchor, direction, VEH.wheelbase, VEH.max_steer)
+    np.testing.assert_allclose(poses[0], start, atol=1e-12)
+    np.testing.assert_allclose(poses[-1], anchor, atol=1e-12)
+    assert s[-1] < 2.0  # no loop
+    # the heading follows the travel direction: forward moves along +heading, reverse along -heading
+    step = np.diff(poses[:, :2], axis=0)
+    along = step[:, 0] * np.cos(poses[:-1, 2]) + step[:, 1] * np.sin(poses[:-1, 2])
+    assert np.all(direction * along > -1e-9)
+    assert np.all(np.abs(delta) <= VEH.max_steer + 1e-12)
+    loop = [c for c in path_candidates(_scene_empty(), start, anchor, direction) if c.kind == "dubins"]
+    assert min(c.length for c in loop) > 5.0
+
+
+def _scene_empty():
+    from parkmind.scene.scene import Scene
+
+    return Scene.build(name="empty", workspace=[[-20, -20], [20, -20], [20, 20], [-20, 20]], obstacles=[],
+                       start=[0, 0, 0], goal=[5, 0, 0], vehicle=VEH)

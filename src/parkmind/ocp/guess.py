@@ -6,6 +6,14 @@ backwards (time reversal: same poses, heading unchanged, negative speed). Severa
 are tried (``factors x R_min``); the candidate whose sampled footprints overlap the obstacles and
 the outside of the workspace least is preferred (ties: the shorter path).
 
+Besides the Dubins paths, one *Hermite* candidate is scored: the cubic Hermite curve from the
+start to the anchor position with end tangents along the direction of travel (heading for
+forward, heading + pi for reverse), tangent length = the chord. For short moves with a heading
+change (the back-and-forth steps of a multi-point turn) the shortest Dubins path is a loop of
+about 2 pi R through the walls, while the Hermite curve stays between the two poses; its
+curvature may exceed 1/R_min locally (the steering of the guess is clipped) and the OCP repairs
+that. It competes on the same score (least overlap, then shortest).
+
 Headings are unwrapped continuously from the start heading, so the guess's end heading is the
 anchor heading shifted by the right multiple of 2*pi: the OCP's terminal heading window is
 centred on it. Steering follows from the path curvature, ``tan(delta) = L dtheta/dsigma`` with
@@ -39,6 +47,11 @@ class PathGuess:
     poses: np.ndarray  # (M, 3) x [m], y [m], unwrapped theta [rad]
     delta: np.ndarray  # (M,) steering angle from the curvature [rad]
     collision: float  # [m^2] summed footprint overlap with O and with R^2 \ W at scored samples
+    kind: str = "dubins"  # "dubins" (radius = turning radius) or "hermite" (radius = 0)
+
+    @property
+    def label(self) -> str:
+        return f"Dubins guess R={self.radius:.2f} m" if self.kind == "dubins" else "Hermite guess"
 
     @property
     def length(self) -> float:
@@ -101,6 +114,36 @@ def dubins_path(start, anchor, direction: int, radius: float, wheelbase: float, 
     return s, poses, delta
 
 
+def hermite_path(start, anchor, direction: int, wheelbase: float, max_steer: float, spacing: float = GUESS_SPACING):
+    """Dense ``(s, poses, delta)`` of the cubic Hermite curve from ``start`` to ``anchor`` with end
+    tangents along the direction of travel (see module docstring)."""
+    start = np.asarray(start, dtype=float)
+    anchor = np.asarray(anchor, dtype=float)
+    chord = float(np.hypot(*(anchor[:2] - start[:2])))
+    sgn = 1.0 if direction > 0 else -1.0
+    m0 = sgn * chord * np.array([math.cos(start[2]), math.sin(start[2])])
+    m1 = sgn * chord * np.array([math.cos(anchor[2]), math.sin(anchor[2])])
+    count = max(8, int(math.ceil(2.0 * chord / spacing)) + 1)
+    u = np.linspace(0.0, 1.0, count)[:, None]
+    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+    xy = h00 * start[:2] + h10 * m0 + h01 * anchor[:2] + h11 * m1
+    d = (6 * u**2 - 6 * u) * start[:2] + (3 * u**2 - 4 * u + 1) * m0 + (-6 * u**2 + 6 * u) * anchor[:2] + (3 * u**2 - 2 * u) * m1
+    theta = np.arctan2(sgn * d[:, 1], sgn * d[:, 0])
+    theta[0], theta[-1] = start[2], anchor[2]
+    theta = np.unwrap(theta)
+    theta += 2.0 * math.pi * round((start[2] - theta[0]) / (2.0 * math.pi))
+    poses = np.column_stack([xy, theta])
+    ds = np.hypot(np.diff(xy[:, 0]), np.diff(xy[:, 1]))
+    s = np.concatenate([[0.0], np.cumsum(ds)])
+    keep = np.concatenate([[True], ds > 1e-12])
+    if keep.sum() > 2:
+        curvature = np.interp(s, s[keep], np.gradient(theta[keep], sgn * s[keep]))
+        delta = np.clip(np.arctan(wheelbase * curvature), -max_steer, max_steer)
+    else:
+        delta = np.zeros(len(s))
+    return s, poses, delta
+
+
 def path_collision(scene, poses: np.ndarray) -> float:
     """Summed overlap area of the footprints at ``poses`` with the obstacles and outside W. [m^2]"""
     fps = footprints(scene.vehicle, poses)
@@ -110,8 +153,9 @@ def path_collision(scene, poses: np.ndarray) -> float:
     return float(np.sum(out))
 
 
-def path_candidates(scene, start, anchor, direction: int, factors=(1.0, 1.3, 1.8)) -> list[PathGuess]:
-    """Dubins candidates for radii ``factors x R_min``, best first (least collision, then shortest)."""
+def path_candidates(scene, start, anchor, direction: int, factors=(1.0, 1.3, 1.8), hermite: bool = True) -> list[PathGuess]:
+    """Dubins candidates for radii ``factors x R_min`` (plus the Hermite candidate), best first
+    (least collision, then shortest)."""
     vehicle = scene.vehicle
     out = []
     for factor in factors:
@@ -120,6 +164,11 @@ def path_candidates(scene, start, anchor, direction: int, factors=(1.0, 1.3, 1.8
         stride = max(1, int(round(COLLISION_SPACING / GUESS_SPACING)))
         scored = np.vstack([poses[::stride], poses[-1:]])
         out.append(PathGuess(radius, direction, s, poses, delta, path_collision(scene, scored)))
+    if hermite and np.hypot(*(np.asarray(anchor[:2], float) - np.asarray(start[:2], float))) > 1e-6:
+        s, poses, delta = hermite_path(start, anchor, direction, vehicle.wheelbase, vehicle.max_steer)
+        stride = max(1, int(round(COLLISION_SPACING / GUESS_SPACING)))
+        scored = np.vstack([poses[::stride], poses[-1:]])
+        out.append(PathGuess(0.0, direction, s, poses, delta, path_collision(scene, scored), kind="hermite"))
     out.sort(key=lambda g: (round(g.collision, 6), g.length))
     return out
 

@@ -78,7 +78,7 @@ class Violation:
 class TryRecord:
     """One solver attempt of the bounded retry schedule."""
 
-    guess_radius: float  # [m] Dubins turning radius of the initial guess
+    guess_radius: float  # [m] Dubins turning radius of the initial guess (0: Hermite guess)
     guess_length: float  # [m] path length of the initial guess
     guess_collision: float  # [m^2] footprint overlap of the guess
     N: int  # intervals

@@ -307,7 +307,7 @@ def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, o
     if start.cand + 1 < len(cands):
         ci = start.cand + 1
         n = transcription.N or choose_n(cands[ci].length, options)
-        return _fresh_start(scene, x_init, cands, ci, n, 1.0, False, f"next Dubins guess R={cands[ci].radius:.2f} m", options)
+        return _fresh_start(scene, x_init, cands, ci, n, 1.0, False, f"next {cands[ci].label}", options)
     return None
 
 
@@ -334,7 +334,7 @@ def solve_segment(
     if blocked:
         return _blocked_result(scene, x_init, seg, cands[0], blocked, options, transcription)
     n0 = transcription.N or choose_n(cands[0].length, options)
-    start = _fresh_start(scene, x_init, cands, 0, n0, 1.0, False, f"Dubins guess R={cands[0].radius:.2f} m", options)
+    start = _fresh_start(scene, x_init, cands, 0, n0, 1.0, False, cands[0].label, options)
     attempts: list[_Try] = []
     spent = 0.0
     while start is not None and len(attempts) < options.max_tries and spent < options.time_budget:
@@ -368,7 +368,9 @@ def solve_segment(
 def _guess_note(x_init, seg, record: TryRecord) -> str:
     dist = float(np.hypot(seg.anchor.x - x_init[0], seg.anchor.y - x_init[1]))
     note = (
-        f"initial guess: {seg.mode} Dubins path with R={record.guess_radius:.2f} m, {record.guess_length:.1f} m long "
+        f"initial guess: {seg.mode} "
+        + (f"Dubins path with R={record.guess_radius:.2f} m" if record.guess_radius > 0 else "Hermite curve")
+        + f", {record.guess_length:.1f} m long "
         f"for an anchor {dist:.1f} m away, footprint overlap {record.guess_collision:.2f} m^2"
     )
     if record.guess_length > 2.0 * dist + 3.0:

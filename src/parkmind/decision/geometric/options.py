@@ -56,10 +56,11 @@ class GeometricOptions:
     tight_cost: float = 6.0  # [m] penalty of a guess that misses edge_margin (on top of the overlap)
     heuristic_weight: float = 2.0  # [-] weighted A*: f = g + w h (w > 1 trades optimality for speed)
     max_expansions: int = 6000  # [-] search states expanded per plan, at most
-    max_evaluations: int = 5000  # [-] connections estimated per search, at most (deterministic budget)
+    max_evaluations: int = 30000  # [-] connections estimated per search, at most (deterministic budget)
+    max_exact: int = 1500  # [-] exact single-gear tests per search, at most (the rest is trusted to the estimate)
     max_restarts: int = 40  # [-] lazy A* passes per search (each re-prices the connections found worse)
     exact_below: float = 0.15  # [m] connections estimated closer than this get the exact test at once
-    time_budget: float = 10.0  # [s] wall-time safety cap of one search (the evaluation budget binds first)
+    time_budget: float = 30.0  # [s] wall-time safety cap of one search (the count budgets bind first)
     fragile_cost: float = 8.0  # [m] a connection whose guess turns into a loop from some starts in the terminal region
     # -- the grounding the OCP will apply (Algorithm 1 defaults), for the robustness of connections
     terminal_r_min: float = 0.10  # [m] r_min

@@ -63,7 +63,7 @@ from parkmind.decision.geometric.reach import Reach, point_rect_distance
 from parkmind.scene.pose import wrap_angle
 
 GREEDY_WEIGHT = 6.0  # [-] heuristic weight of the fallback pass when the budget ends before any plan
-GREEDY_BUDGET = 1500  # [-] connections that fallback pass may estimate
+GREEDY_BUDGET = 5000  # [-] connections that fallback pass may estimate
 
 __all__ = ["GOAL", "START", "CandidatePlan", "Constraints", "EdgeCache", "Graph", "Penalties", "Planner",
            "PlanStep", "SearchStats"]
@@ -122,6 +122,7 @@ class Planner:
             self.h[GOAL] = 0.0
         self.src, self.dst = (GOAL, START) if backward else (START, GOAL)
         self._stage_mask: np.ndarray | None = None
+        self.exact_tests = 0  # exact single-gear tests run by this planner (budget max_exact)
 
     # -- the real segment of a search step --------------------------------------------------------
     def real(self, x: int, y: int, d: int) -> tuple[int, int, int]:
@@ -304,6 +305,7 @@ class Planner:
                                  o.max_edge_length, ends, True)
             r = replace(r, feasible=False)
         exact[(keys[a], keys[b], d)] = r
+        self.exact_tests += 1
         return r
 
     def _search_step(self, a: int, b: int, gear: int) -> tuple[int, int, int]:
@@ -398,7 +400,8 @@ class Planner:
                 if r is None:
                     r = self._estimate(x, y, d, a, b, rg)
                     estimated += 1
-                    if r.feasible and (r.clearance < o.exact_below or self.p.hotspots):
+                    if (r.feasible and (r.clearance < o.exact_below or self.p.hotspots)
+                            and self.exact_tests < o.max_exact):
                         r = self._exact(a, b, rg, exact)  # the estimate cannot tell: test it now
                 robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2
                 extra = {0: 2.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
