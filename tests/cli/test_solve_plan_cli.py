@@ -82,3 +82,15 @@ def test_plan_bad_decider_settings_exit_2():
     assert res.exit_code == 2 and "--transcript" in res.output
     res = runner.invoke(app, ["plan", "bay-reverse-01", "--decider", "oracle"])
     assert res.exit_code == 2 and "unknown decider" in res.output
+
+
+def test_plan_with_a_baseline_planner_writes_the_common_json(tmp_path):
+    out = tmp_path / "ha.json"
+    res = runner.invoke(app, ["plan", "angled-01", "--planner", "hybrid-astar", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert data["planner"] == "hybrid-astar" and data["success"] and data["validation"]["ok"]
+    assert {"trajectory", "metrics", "timing", "attempts", "diagnostics"} <= set(data)
+    assert data["metrics"]["terminal_position_error"] is None  # HA*: not applicable (Table I dash)
+    res = runner.invoke(app, ["plan", "angled-01", "--planner", "nonesuch"])
+    assert res.exit_code == 2 and "unknown planner" in res.output

@@ -25,7 +25,9 @@ EXIT_OK, EXIT_FAILED = 0, 1
 
 def plan_command(
     scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
-    planner: str = typer.Option("se-llm-ocp", "--planner", help="Planner (se-llm-ocp; baselines come with issue 5)."),
+    planner: str = typer.Option("se-llm-ocp", "--planner",
+                                help="se-llm-ocp (the method), hybrid-astar, direct-ocp, ha-ocp or smc-ocp."),
+    budget: float = typer.Option(60.0, "--budget", min=0.1, help="Wall-clock planning budget [s]."),
     decider: str = typer.Option("geometric", "--decider", help="geometric (embedded), openai, or replay."),
     base_url: Optional[str] = typer.Option(None, "--base-url", help="OpenAI-compatible server, e.g. http://localhost:11434/v1"),
     model: Optional[str] = typer.Option(None, "--model", help="Model name on that server."),
@@ -45,18 +47,18 @@ def plan_command(
     """Plan SCENE end to end with a decider and the OCP layer (exit 0 validated, 1 not)."""
     from parkmind.errors import ConfigError
 
-    if planner != "se-llm-ocp":
-        raise ConfigError(f"unknown planner {planner!r}; available: se-llm-ocp")
     if gif is not None and not simulate:
         raise ConfigError("--gif animates the closed-loop run; add --simulate")
     sc = load_scene(scene)
+    if planner != "se-llm-ocp":
+        _plan_baseline(sc, planner, budget, out=out, png=png, simulate=simulate, gif=gif)
     knowledge = EMPTY
     if kb is not None:
         from parkmind.knowledge.store import load_knowledge
 
         knowledge = load_knowledge(kb)
     dec = make_decider(decider, base_url=base_url, model=model, image=image, record=record, transcript=transcript)
-    options = OnlineOptions(max_attempts=attempts, feedback=feedback,
+    options = OnlineOptions(max_attempts=attempts, feedback=feedback, time_budget=budget,
                             plan=PlanOptions(grounding=GroundingParams(soft_constraints=soft_constraints)))
     result = run_online(sc, dec, options, knowledge)
     for a in result.attempts:
@@ -80,6 +82,38 @@ def plan_command(
         from parkmind.cli.simulate import draw
 
         draw(sc, result.final.trajectory, sim, gif=gif)
+    ok = result.success and (not simulate or (sim is not None and sim.success))
+    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+def _plan_baseline(sc, name: str, budget: float, *, out, png, simulate: bool, gif) -> None:
+    """A baseline planner behind the common interface (same JSON, same validator and controller)."""
+    from parkmind.cli.simulate import draw, execute, simulation_record
+    from parkmind.control import ControllerParams, Disturbances
+    from parkmind.planning.registry import make_planner
+
+    result = make_planner(name).plan(sc, budget=budget)
+    typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with {name}: {result.message} "
+               f"({result.timing.get('total', 0.0):.2f} s)")
+    data = result.to_dict(sc)
+    sim = None
+    if simulate:
+        if result.trajectory is None or len(result.trajectory) < 2:
+            typer.echo("closed loop: nothing to execute (no trajectory)")
+            data["simulation"] = None
+        else:
+            params, disturbances = ControllerParams(), Disturbances()
+            sim = execute(sc, result.trajectory, plan_validated=result.success, params=params, disturbances=disturbances)
+            data["simulation"] = simulation_record(sc, sim, params, disturbances)
+    if out is not None:
+        typer.echo(f"wrote {write_result_json(data, out)}")
+    if png is not None and result.trajectory is not None:
+        from parkmind.viz import render_trajectory
+
+        render_trajectory(sc, result.trajectory, anchors=[g.anchor for g in result.grounded], path=png)
+        typer.echo(f"wrote {png}")
+    if sim is not None and gif is not None:
+        draw(sc, result.trajectory, sim, gif=gif)
     ok = result.success and (not simulate or (sim is not None and sim.success))
     raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
 

@@ -158,9 +158,11 @@ class EdgeCache:
             slack = ROBUST_LOOP_FRACTION * 2.0 * math.pi * c.free.vehicle.min_turning_radius * r.factor
             ok = True
             back = (-arrival * radius * math.cos(a[2]), -arrival * radius * math.sin(a[2]))
-            dth = -turn_sign * heading_tol
-            for p in ((a[0], a[1], a[2] + dth), (a[0] + back[0], a[1] + back[1], a[2]),
-                      (a[0] + back[0], a[1] + back[1], a[2] + dth)):
+            turns = (-turn_sign * heading_tol,) if turn_sign else (heading_tol, -heading_tol)
+            perturbed = [(a[0] + back[0], a[1] + back[1], a[2])]
+            for dth in turns:  # an S-curve (no net turn) may end off either way
+                perturbed += [(a[0], a[1], a[2] + dth), (a[0] + back[0], a[1] + back[1], a[2] + dth)]
+            for p in perturbed:
                 length = c.length(b, p, r.factor) if d < 0 else c.length(p, b, r.factor)
                 if length > r.length + slack:
                     ok = False

@@ -17,7 +17,7 @@ Cost of a plan, in metres of driving (``GeometricOptions``):
   ``relaxed_overlap_cost`` per metre of overlapping path plus ``edge_clearance_cost`` and
   ``tight_cost`` (it stays
   possible: the OCP can push a slightly colliding guess clear, but clean plans win);
-* ``fragile_cost`` (twice for the worst case) when a segment's guess turns into a loop if the
+* ``fragile_cost`` (four times for the worst case) when a segment's guess turns into a loop if the
   previous segment stops slightly short of its anchor (see :meth:`EdgeCache.robust`);
 * for the final segment, ``goal_turn_cost`` per radian of heading change times the confinement
   of the goal: major heading changes belong in open areas, the confined goal region is for the
@@ -404,7 +404,7 @@ class Planner:
                             and self.exact_tests < o.max_exact):
                         r = self._exact(a, b, rg, exact)  # the estimate cannot tell: test it now
                 robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2
-                extra = {0: 2.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
+                extra = {0: 4.0 * o.fragile_cost, 1: o.fragile_cost}.get(robustness, 0.0)
                 gc = g_cost[sid] + self.edge_cost(x, y, d, gear, r) + extra
                 heapq.heappush(heap, (gc + w * h[y], next(counter), "done", sid, y, d, r, gc))
                 continue

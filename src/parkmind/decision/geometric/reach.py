@@ -3,12 +3,14 @@
 The test is the segment OCP's own initial guess (:mod:`parkmind.ocp.guess`): the shortest Dubins
 path (``ompl.base.DubinsStateSpace``) from ``a`` to ``b`` for forward travel, and the forward
 Dubins path from ``b`` to ``a`` traversed backwards for reverse travel, for the turning radii
-``radius_factors x R_min``. A connection is *reachable* when one of these paths has every sampled
+``radius_factors x R_min``, and the OCP's cubic Hermite candidate (``HERMITE``; counted on only
+where it curves at most ``HERMITE_CURVATURE x kappa_max``, which the OCP can straighten out).
+A connection is *reachable* when one of these paths has every sampled
 footprint (``sample_spacing`` apart) inside W and at least ``margin`` from every obstacle and
 from the boundary (exact: shapely tests of the footprint grown by the margin), and keeps its
 distance to every feedback hot spot (:class:`HotSpot`). When the OCP starts from a guess that
 is collision-free with margin it converges reliably (docs/ocp.md); a colliding guess can still
-be repaired, which the relaxed search scores by the colliding path length.
+be repaired, which the search prices by the colliding path length.
 
 This is a cheap geometric test between two given poses, not a path search: nothing here
 chooses where a segment goes.
@@ -25,8 +27,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import ompl.base as ob
 
-from parkmind.decision.geometric import dubins
+from parkmind.decision.geometric import dubins, hermite
 from parkmind.geometry.clearance import clearances
+from parkmind.ocp.guess import hermite_path
 from parkmind.geometry.cspace import in_cfree_many
 from parkmind.geometry.sdf import SignedDistanceField
 from parkmind.scene.scene import Scene
@@ -37,6 +40,8 @@ OUTLINE_SPACING = 0.35  # [m] between footprint-outline points sampled for appro
 END_RELIEF = 1.0  # [m] of path next to an end pose tighter than the margin where only C_free is required
 COVER_DISCS = 4  # [-] discs covering the footprint (fast "surely free" test)
 INNER_POINTS = 4  # [-] axis points whose inscribed discs lie in the footprint (fast "surely colliding" test)
+HERMITE = 0.0  # the "radius factor" that stands for the OCP's Hermite candidate
+HERMITE_CURVATURE = 1.3  # [x kappa_max] Hermite guesses curving more than this are not counted on
 SCREEN_SPACING = 0.5  # [m] about this far apart are the poses of the vectorised screen (longest path)
 SCREEN_MAX_SAMPLES = 60  # [-] at most this many interior poses per guess in the screen
 ESTIMATE_SPACING = 0.75  # [m] about this far apart are the poses of a cheap connection estimate
@@ -269,11 +274,13 @@ class FreeSpace:
 class Connector:
     """Dubins single-gear connections with the radii of the segment OCP's initial guesses."""
 
-    def __init__(self, free: FreeSpace, radius_factors=(1.0, 1.3, 1.8), spacing: float = 0.25):
+    def __init__(self, free: FreeSpace, radius_factors=(1.0, 1.3, 1.8), spacing: float = 0.25, hermite: bool = True):
         self.free = free
         self.spacing = float(spacing)
         r_min = free.vehicle.min_turning_radius
+        self.kmax = free.vehicle.max_curvature
         self.factors = tuple(float(f) for f in radius_factors)
+        self.hermite = bool(hermite)  # the OCP also scores its Hermite candidate (parkmind.ocp.guess)
         self._spaces = {}
         for f in self.factors:
             space = ob.DubinsStateSpace(r_min * f)
@@ -326,13 +333,36 @@ class Connector:
             factor[sel] = f
             colliding[sel] = 0.0
             todo = todo[~ok]
+        if self.hermite and len(todo):  # the OCP's Hermite candidate for what no Dubins guess clears
+            a, b = (x, targets[todo]) if outgoing else (targets[todo], x)
+            chord = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+            k = int(min(SCREEN_MAX_SAMPLES, max(4, math.ceil(2.0 * float(chord.max(initial=0.0)) / SCREEN_SPACING))))
+            fractions = np.linspace(0.0, 1.0, k + 2)
+            # forward curve a -> b; the reverse segment b -> a uses the same curve read backwards
+            poses, lh, kappa = hermite.sample(a, b, 1, fractions)
+            ok = (lh <= max_length) & (kappa <= HERMITE_CURVATURE * self.kmax) & (chord > 1e-6)
+            idx = np.flatnonzero(ok)
+            if len(idx):
+                hit = self.free.surely_hit(poses[idx, 1:-1].reshape(-1, 3)).reshape(len(idx), -1).any(axis=1)
+                sel = todo[idx[~hit]]
+                passes[sel] = True
+                length[sel] = lh[idx[~hit]]
+                factor[sel] = HERMITE
+                colliding[sel] = 0.0
         return passes, length, factor, colliding
 
     def estimate(self, a, b, direction: int, factor: float) -> tuple[float, float, float]:
         """Cheap approximate ``(length [m], clearance [m], total turn [rad])`` of one guess (numpy
-        Dubins, SDF clearance on the footprint outline every ``SCREEN_SPACING``)."""
-        radius = self.free.vehicle.min_turning_radius * factor
+        Dubins or Hermite, SDF clearance on the footprint outline every ``ESTIMATE_SPACING``)."""
         p, q = (a, b) if direction > 0 else (b, a)
+        if factor == HERMITE:
+            chord = float(np.hypot(q[0] - p[0], q[1] - p[1]))
+            k = int(min(SCREEN_MAX_SAMPLES, max(2, math.ceil(1.2 * chord / ESTIMATE_SPACING))))
+            poses, lh, _ = hermite.sample(np.asarray(p, dtype=float)[None], np.asarray(q, dtype=float)[None], 1,
+                                          np.linspace(0.0, 1.0, k + 2))
+            turn = float(np.sum(np.abs(np.diff(np.unwrap(poses[0, :, 2])))))
+            return float(lh[0]), float(np.min(self.free.clearance_nearest(poses[0, 1:-1]))), turn
+        radius = self.free.vehicle.min_turning_radius * factor
         lf, turns, seg = dubins.shortest(np.asarray(p, dtype=float)[None], np.asarray(q, dtype=float)[None], radius)
         length = float(lf[0])
         if not math.isfinite(length):
@@ -350,7 +380,11 @@ class Connector:
         return float(np.min(clearances(self.free.scene, inner))) if len(inner) else math.inf
 
     def length(self, a, b, factor: float | None = None) -> float:
-        """Length [m] of the forward Dubins path from ``a`` to ``b`` (radius ``factor x R_min``)."""
+        """Length [m] of the forward guess from ``a`` to ``b``: Dubins with radius ``factor x R_min``,
+        or the Hermite curve for ``factor == HERMITE``."""
+        if factor == HERMITE:
+            return float(hermite.sample(np.asarray(a, dtype=float)[None], np.asarray(b, dtype=float)[None], 1,
+                                        np.linspace(0.0, 1.0, 41))[1][0])
         space, sa, sb, _ = self._spaces[self.factors[0] if factor is None else factor]
         _set(sa, a)
         _set(sb, b)
@@ -372,7 +406,12 @@ class Connector:
         return out
 
     def path(self, a, b, direction: int, factor: float, spacing: float | None = None) -> np.ndarray:
-        """Poses from ``a`` to ``b`` of the single-gear guess in ``direction`` (+1 / -1)."""
+        """Poses from ``a`` to ``b`` of the single-gear guess in ``direction`` (+1 / -1): the
+        Dubins path of radius ``factor x R_min``, or the OCP's Hermite curve (``HERMITE``)."""
+        if factor == HERMITE:
+            veh = self.free.vehicle
+            _, poses, _ = hermite_path(a, b, direction, veh.wheelbase, veh.max_steer, spacing or self.spacing)
+            return poses
         if direction > 0:
             return self.forward_path(a, b, factor, spacing)
         return self.forward_path(b, a, factor, spacing)[::-1].copy()
@@ -391,7 +430,13 @@ class Connector:
         def better(cand: Reach) -> bool:
             return best is None or (cand.colliding, cand.intrusion) < (best.colliding, best.intrusion)
 
-        for f in self.factors:
+        candidates = self.factors + ((HERMITE,) if self.hermite else ())
+        for f in candidates:
+            if f == HERMITE:
+                p, q = (a, b) if direction > 0 else (b, a)
+                _, _, kappa = hermite.sample(p[None], q[None], 1, np.linspace(0.0, 1.0, 41))
+                if float(kappa[0]) > HERMITE_CURVATURE * self.kmax or np.hypot(*(b[:2] - a[:2])) < 1e-6:
+                    continue
             length = self.length(b, a, f) if direction < 0 else self.length(a, b, f)
             if length > max_length:
                 if best is None:
