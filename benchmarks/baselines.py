@@ -7,7 +7,8 @@
 
 Each (planner, scene) run is one ``make_planner(name).plan(scene, budget=...)`` call in this
 process (so the NLP structures are built on first use and cached afterwards, as in any
-long-lived process; build times are part of the planning time). One JSONL record per run:
+long-lived process; build times are part of the planning time; the cache is cleared when the
+process exceeds ``--max-rss-gb``). One JSONL record per run:
 planner, scene, family, success, status, message, metrics, timing, diagnostics (without long
 summaries), peak RSS. The table per planner: planning success on the built-in suite and on TPCAP,
 then over validated runs the mean gear shifts, mean |kappa|, mean of the per-trajectory max
@@ -28,6 +29,7 @@ from pathlib import Path
 
 from parkmind.io import load_scene
 from parkmind.io.results import _clean
+from parkmind.ocp.transcription import clear_cache
 from parkmind.planning import PLANNERS, make_planner
 from parkmind.scene.builtin import builtin_names, family_of
 
@@ -63,6 +65,15 @@ def record(name: str, family: str, scene, res) -> dict:
     })
 
 
+def current_rss_gb() -> float:
+    """Resident memory of this process [GB] (Linux /proc; 0 elsewhere)."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return pages * resource.getpagesize() / 1e9
+
+
 def p95(values):
     v = sorted(values)
     return v[min(len(v) - 1, int(math.ceil(0.95 * (len(v) - 1))))] if v else math.nan
@@ -95,8 +106,8 @@ def table(records: list[dict]) -> str:
         succ = lambda g: f"{sum(r['success'] for r in g)}/{len(g)} ({100.0 * sum(r['success'] for r in g) / len(g):.1f} %)" if g else "-"  # noqa: E731
         lines.append(
             f"| {name} | {succ(bi)} | {succ(tp)} | {_fmt(m('gear_shifts'), '.3f')} | {_fmt(m('mean_abs_curvature'), '.3f')} | "
-            f"{_fmt(m('max_abs_dcurvature_ds'), '.3f')} | {_fmt(m('terminal_position_error'), '.4f')} | "
-            f"{_fmt(m('terminal_heading_error_deg'), '.3f')} | {statistics.median(times):.2f} / {p95(times):.2f} |")
+            f"{_fmt(m('max_abs_dcurvature_ds'), '.3f')} | {_fmt(m('terminal_position_error'), '.1e')} | "
+            f"{_fmt(m('terminal_heading_error_deg'), '.1e')} | {statistics.median(times):.2f} / {p95(times):.2f} |")
     statuses = {}
     for r in records:
         statuses.setdefault(r["planner"], {}).setdefault(r["status"], 0)
@@ -125,6 +136,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="baselines.jsonl", help="JSONL records (appended)")
     ap.add_argument("--resume", action="store_true", help="skip (planner, scene) pairs already in --out")
     ap.add_argument("--report", nargs="+", default=None, help="only print the table of these JSONL files")
+    ap.add_argument("--max-rss-gb", type=float, default=8.0,
+                    help="forget the cached NLPs when this process grows beyond this [GB] (they are rebuilt on use)")
     args = ap.parse_args(argv)
     if args.report:
         print(table(read_records(args.report)))
@@ -154,6 +167,8 @@ def main(argv=None) -> int:
                 fh.flush()
                 print(f"{name:12s} {scene.name:16s} {res.status:18s} {res.timing['total']:7.2f} s  "
                       f"{res.message[:90]}", flush=True)
+                if current_rss_gb() > args.max_rss_gb:
+                    clear_cache()
     print(f"\nall runs: {time.perf_counter() - t_all:.0f} s; budget {args.budget} s per run; records in {out}\n")
     print(table([r for r in records if r["planner"] in planners]))
     return 0

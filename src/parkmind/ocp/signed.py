@@ -424,6 +424,7 @@ def solve_signed(
     transcription: MultipleShooting = MultipleShooting(),
     solver=Ipopt(),
     label: str = "guess",
+    min_length: float = 0.0,
 ) -> SignedResult:
     """Solve the signed-speed OCP from ``x_init = [x, y, theta, v, delta]`` to ``goal`` (default
     ``scene.goal``; exact terminal pose, at rest), starting from ``guess``:
@@ -434,8 +435,11 @@ def solve_signed(
       ``(K, 3)`` poses with optional ``directions`` (default: displacement against heading):
       re-timed with a speed profile per gear (:func:`knot_guess_from_path`).
 
-    ``N`` follows from the guess length (``transcription.N`` overrides). ``label`` names the guess
-    in the diagnostics. Raises only for bad input (``ValueError``) or an unusable back end / vehicle
+    ``N`` follows from the guess length, or from ``min_length`` [m] if that is longer (a known lower
+    bound of the path length, e.g. the Reeds–Shepp distance: with the travel bound ``|v| dt <=
+    max_step`` a guess much shorter than any feasible path would cap the reachable path length at
+    ``N max_step``; the horizon bound ``T_hi`` grows with it as well); ``transcription.N``
+    overrides. ``label`` names the guess in the diagnostics. Raises only for bad input (``ValueError``) or an unusable back end / vehicle
     (:class:`~parkmind.errors.SolverError`)."""
     x = np.asarray(x_init, dtype=float).ravel()
     if x.shape != (NX,) or not np.all(np.isfinite(x)):
@@ -456,7 +460,8 @@ def solve_signed(
             directions = np.where(np.abs(v) > 0.0, sign, _directions_from_poses(arr[:, :3]))
         guess = arr[:, :3]
     length = max(_guess_length(guess), 1e-3)
-    N = transcription.N or choose_signed_n(length, base.step_length, options)
+    capacity = max(length, float(min_length))
+    N = transcription.N or choose_signed_n(capacity, base.step_length, options)
     if isinstance(guess, Trajectory):
         k = knot_guess_from_trajectory(guess, N, x, veh)
     else:
@@ -466,8 +471,8 @@ def solve_signed(
     s_knots = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(k.X[:, :2], axis=0).T))])
     cand = PathGuess(math.nan, 0, s_knots, k.X[:, :3], k.X[:, 4], path_collision(scene, k.X[:, :3]))
     t_lo = max(base.time_bounds[0] * k.T, base.min_dt * N)
-    t_hi = max(base.time_bounds[1] * k.T, t_lo + 1.0)
-    max_step = max(base.max_step, STEP_SLACK * length / N)
+    t_hi = max(base.time_bounds[1] * max(k.T, float(min_length) / base.v_nominal), t_lo + 1.0)
+    max_step = max(base.max_step, STEP_SLACK * capacity / N)
     start = _Start(0, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], base), False,
                    f"{label}, {length:.1f} m, N={N}", max_step)
     tries = []

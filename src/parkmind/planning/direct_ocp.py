@@ -14,7 +14,10 @@
    feasible: making it feasible is left to the OCP, which is the point of this baseline (it is
    expected to fail in tight scenes; the paper reports 52.6 % success).
 3. :func:`~parkmind.planning.refine.refine`: the signed-speed OCP (``v`` may change sign) with the
-   shared model and constraints, the goal as exact terminal pose, validated per gear.
+   shared model and constraints, the goal as exact terminal pose, validated per gear. ``N`` is
+   chosen from the longer of the grid path and the obstacle-free Reeds–Shepp distance (a lower
+   bound of any feasible path: a 2 m grid path for a turn-around would otherwise leave the OCP
+   too few intervals to drive the K-turn under its travel bound per interval).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from parkmind.planning.interface import Budget, Planner, PlannerResult
 from parkmind.planning.refine import RefineOptions, refine
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
+from parkmind.search.reeds_shepp import OmplReedsShepp
 
 SAMPLE_SPACING = 0.1  # [m] spacing of the guess poses along the path
 HEADING_WINDOW = 1.0  # [m] moving-average window of the tangent heading
@@ -137,6 +141,8 @@ class DirectOCPPlanner(Planner):
             status = "budget_exhausted" if path.status == "budget_exhausted" else "no_path"
             return self.failure(status, f"2-D A*: {path.message}", timing, diagnostics=diag, raw=path)
         poses, directions, info = holonomic_guess(scene, path)
+        rs = OmplReedsShepp(scene.vehicle.min_turning_radius).distance(scene.start.as_array(), scene.goal.as_array())
+        info["reeds_shepp_length"] = rs
         diag["guess"] = info
         return refine(self, scene, poses, budget, timing, diag, o.refine, directions=directions,
-                      label="2-D A* path with tangent headings", raw=path)
+                      label="2-D A* path with tangent headings", raw=path, min_length=rs)

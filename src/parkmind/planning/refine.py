@@ -51,14 +51,16 @@ def ocp_diagnostics(res: SignedResult) -> dict:
 
 
 def refine(planner: Planner, scene: Scene, guess, budget: Budget, timing: dict, diagnostics: dict,
-           options: RefineOptions, *, directions=None, label: str = "guess", raw=None) -> PlannerResult:
+           options: RefineOptions, *, directions=None, label: str = "guess", raw=None,
+           min_length: float = 0.0) -> PlannerResult:
     """Solve the signed OCP from ``guess`` and judge the result (see the module docstring)."""
     if budget.exhausted:
         return planner.failure("budget_exhausted", f"time budget of {budget.seconds:.3g} s used up before the OCP",
                                timing, diagnostics=diagnostics, raw=raw)
     t0 = time.perf_counter()
     res = solve_signed(scene, initial_state(scene), None, guess, options.signed, directions=directions,
-                       transcription=options.transcription, solver=options.solver, label=label)
+                       transcription=options.transcription, solver=options.solver, label=label,
+                       min_length=min_length)
     timing = {**timing, "ocp": time.perf_counter() - t0, "solver": res.solve_time, "build": res.build_time}
     diag = {**diagnostics, **ocp_diagnostics(res)}
     raw = {"guess": raw, "ocp": res}
