@@ -94,7 +94,7 @@ def test_malformed_results_exit_2_with_one_line(solved, tmp_path):
         assert res.exit_code == 2, (name, res.output)
         assert res.output.startswith("error:") and res.output.strip().count("\n") == 0, (name, res.output)
     res = runner.invoke(app, ["simulate", "bay-reverse-01", str(tmp_path / "missing.json")])
-    assert res.exit_code == 2 and "no such result file" in res.output
+    assert res.exit_code == 2 and "no such file" in res.output
     res = runner.invoke(app, ["simulate", "bay-reverse-01", str(solved[1]), "--gif", str(tmp_path / "x.mp4")])
     assert res.exit_code == 2 and ".gif" in res.output
 

@@ -21,6 +21,22 @@ SUFFIXES: dict[str, str] = {".json": "scene JSON", ".csv": "TPCAP case CSV"}
 _HOW_TO = "pass a .json scene file, a TPCAP .csv case or a built-in scene name (`parkmind scenes list` shows them)"
 
 
+def read_json_object(path: str | os.PathLike, *, kind: str) -> dict:
+    """Read a JSON file that must hold one object (result files, knowledge bases); every problem
+    becomes a :class:`SceneFormatError` naming the file (line and column for syntax errors)."""
+    import json
+
+    text = read_text(path, kind=kind)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
+                               source=str(path)) from None
+    if not isinstance(data, dict):
+        raise SceneFormatError(f"a {kind} file must hold a JSON object", source=str(path))
+    return data
+
+
 def read_text(path: str | os.PathLike, *, kind: str) -> str:
     """Read a UTF-8 text file, turning every I/O problem into a :class:`SceneFormatError`
     that names the file (``kind`` says what the file should be, e.g. ``"scene JSON"``)."""

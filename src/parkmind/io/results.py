@@ -52,18 +52,10 @@ def write_result_json(data: dict, path: str | os.PathLike) -> Path:
 
 
 def read_result_json(path: str | os.PathLike) -> dict:
-    """Read a result file as a dict (SceneFormatError when it is not a parkmind result)."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SceneFormatError("no such result file", source=str(path)) from None
-    except json.JSONDecodeError as exc:
-        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-                               source=str(path)) from None
-    if not isinstance(data, dict):
-        raise SceneFormatError("a result file must hold a JSON object", source=str(path))
-    return data
+    """Read a result file as a dict (SceneFormatError when it is missing or not a JSON object)."""
+    from parkmind.io.reader import read_json_object
+
+    return read_json_object(path, kind="result")
 
 
 def result_plan_and_trajectory(data: dict, scene: Scene, *, source: str | None = None) -> tuple[ManeuverPlan, Trajectory]:

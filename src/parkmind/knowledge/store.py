@@ -11,14 +11,9 @@ from parkmind.knowledge.base import KnowledgeBase, KnowledgeEntry
 
 
 def load_knowledge(path: str | Path) -> KnowledgeBase:
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SceneFormatError("no such knowledge-base file", source=str(path)) from None
-    except json.JSONDecodeError as exc:
-        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-                               source=str(path)) from None
+    from parkmind.io.reader import read_json_object
+
+    data = read_json_object(path, kind="knowledge-base")
     entries = data.get("entries") if isinstance(data, dict) else None
     if not isinstance(entries, list):
         raise SceneFormatError("must be an object with a list 'entries'", source=str(path), field="entries")
