@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import ompl.base as ob
+import pytest
 
-from parkmind.decision.geometric import dubins
+from parkmind.decision.geometric import dubins, hermite
+from parkmind.ocp.guess import hermite_path
 
 RADIUS = 5.0  # [m]
 
@@ -63,3 +65,19 @@ def test_a_pure_arc_is_its_own_shortest_path():
     length, turns, seg = dubins.shortest(a, b, RADIUS)
     assert math.isclose(float(length[0]), RADIUS * math.pi / 2, rel_tol=1e-9)
     assert int(np.count_nonzero(seg[0] > 1e-9)) == 1
+
+
+def test_batched_hermite_curves_are_the_ocps_hermite_guess():
+    a = np.array([[0.0, 0.0, 0.2], [3.0, 1.0, -2.0]])
+    b = np.array([[2.5, 0.8, 0.9], [1.0, 4.0, 1.0]])
+    fractions = np.linspace(0.0, 1.0, 11)
+    poses, _, kappa = hermite.sample(a, b, 1, fractions)
+    length = hermite.sample(a, b, 1, np.linspace(0.0, 1.0, 401))[1]
+    for i in range(2):
+        s, ref, _ = hermite_path(a[i], b[i], 1, 2.7, 0.5, spacing=0.001)
+        assert length[i] == pytest.approx(s[-1], rel=1e-3)
+        for k, u in enumerate(fractions):
+            # the OCP samples the same curve uniformly in the parameter
+            j = int(round(u * (len(ref) - 1)))
+            assert np.hypot(*(poses[i, k, :2] - ref[j, :2])) < 5e-3
+    assert np.all(kappa > 0.0)

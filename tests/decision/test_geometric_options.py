@@ -18,7 +18,8 @@ def test_unknown_option_keys_are_rejected_with_the_allowed_ones():
 
 
 @pytest.mark.parametrize("bad", [{"edge_margin": -0.1}, {"max_segments": 9}, {"max_segments": 2.5},
-                                 {"radius_factors": (0.5,)}, {"edge_margin": True}, {"sample_spacing": 0.0}])
+                                 {"radius_factors": (0.5,)}, {"edge_margin": True}, {"sample_spacing": 0.0},
+                                 {"hermite": 1}])
 def test_bad_option_values_are_rejected(bad):
     with pytest.raises(ConfigError):
         GeometricOptions.from_mapping(bad)

@@ -439,8 +439,8 @@ def solve_signed(
     bound of the path length, e.g. the Reeds–Shepp distance: with the travel bound ``|v| dt <=
     max_step`` a guess much shorter than any feasible path would cap the reachable path length at
     ``N max_step``; the horizon bound ``T_hi`` grows with it as well); ``transcription.N``
-    overrides. ``label`` names the guess in the diagnostics. Raises only for bad input (``ValueError``) or an unusable back end / vehicle
-    (:class:`~parkmind.errors.SolverError`)."""
+    overrides. ``label`` names the guess in the diagnostics. Raises only for bad input
+    (``ValueError``) or an unusable back end / vehicle (:class:`~parkmind.errors.SolverError`)."""
     x = np.asarray(x_init, dtype=float).ravel()
     if x.shape != (NX,) or not np.all(np.isfinite(x)):
         raise ValueError(f"x_init must be 5 finite numbers [x, y, theta, v, delta], got {x_init!r}")
@@ -469,7 +469,7 @@ def solve_signed(
     theta_goal = float(k.X[-1, 2]) + float(wrap_angle(goal.theta - k.X[-1, 2]))
     target = SignedTarget(Pose(goal.x, goal.y, goal.theta))
     s_knots = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(k.X[:, :2], axis=0).T))])
-    cand = PathGuess(math.nan, 0, s_knots, k.X[:, :3], k.X[:, 4], path_collision(scene, k.X[:, :3]))
+    cand = PathGuess(math.nan, 0, s_knots, k.X[:, :3], k.X[:, 4], path_collision(scene, k.X[:, :3]), kind="given")
     t_lo = max(base.time_bounds[0] * k.T, base.min_dt * N)
     t_hi = max(base.time_bounds[1] * max(k.T, float(min_length) / base.v_nominal), t_lo + 1.0)
     max_step = max(base.max_step, STEP_SLACK * capacity / N)
@@ -479,7 +479,7 @@ def solve_signed(
     while start is not None and len(tries) < options.max_tries and deadline_remaining() > 0.0:
         att = _solve(scene, x, target, cand, start, theta_goal, base, transcription, solver)
         tries.append(att)
-        if att.status == "solved" or att.status != "collision":
+        if att.status != "collision":  # solved, or a failure a re-solve from the iterate cannot fix
             break
         near = _selection(scene, att.sol["X"][:, :3], base)
         merged = [a | b for a, b in zip(start.selection, near)]

@@ -6,7 +6,8 @@ trajectory's gear labels), :func:`sparse_plan` takes four fixed arc-length ancho
 length), each with the gear's mode; the last anchor of the last gear is the goal. This sparse
 :class:`~parkmind.plan.types.ManeuverPlan` goes through the same grounding (Algorithm 1) and
 sequential segment OCPs as SE-LLM-OCP (:func:`parkmind.ocp.sequential.solve_plan`) — without the
-dense search trajectory or a state warm start: each segment OCP builds its own Dubins guesses.
+dense search trajectory or a state warm start: each segment OCP builds its own guesses (Dubins,
+Hermite).
 """
 
 from __future__ import annotations

@@ -1,19 +1,21 @@
 """Staging-pose candidates: where a segment may end.
 
-Three sources, all cheap geometry on the scene:
+Three sources, all cheap geometry on the scene (the fourth, Reeds-Shepp cusps, is
+:mod:`.bridges`):
 
 * **goal side** (pre-goal poses): the vehicle model driven *out of the goal* (time reversal). For a
   final reverse entry the car drives forward out of the goal along a straight then an arc of the
   bicycle model (``rollout_straights`` x ``rollout_curvatures`` x both turning directions), until
-  its footprint would come within ``edge_margin`` of the environment, the heading change reaches
-  ``rollout_max_turn`` or the length ``rollout_max_length``; the poses along it (every
-  ``rollout_keep_every`` of heading change, and the last free one backed off) reach the goal in
-  one gear by construction. Where the goal is confined (a parallel slot, a dead end) single
-  rollouts stay short, so a small back-and-forth tree continues from the most open poses
-  (``swing_depth`` levels of full-lock / half-lock / straight moves in alternating gears,
-  ``swing_beam`` nodes per level): the unparking maneuver, read backwards.
-* **start side**: the same rollouts out of the start, in both gears (leaving a lane, pulling
-  forward).
+  its footprint would come within ``swing_margin`` of the environment (then ``BACKOFF`` back),
+  the heading change reaches ``rollout_max_turn`` or the length ``rollout_max_length``; the
+  poses along it (every ``rollout_keep_every`` of heading change, and the last) reach the goal in
+  one gear by construction. Where the goal is confined (a parallel slot, a dead end) these stay
+  short, so a back-and-forth tree continues (``swing_depth`` levels, ``swing_beam`` poses per
+  level; "drive until blocked" moves in the other gear straight or at the curvatures of the OCP's
+  Dubins radii, and in the same gear straight or at full lock): the unparking maneuver, read
+  backwards. The beam of a level: the poses closest to the other end of the task (``rank``),
+  the most open ones, and the rest spread out.
+* **start side**: the same out of the start (``start_depth`` levels), ranked towards the goal.
 * **open area** (reorientation poses): footprint centres on a ``open_spacing`` grid where the
   free-space distance field is large, ``open_headings`` headings each (plus the start and goal
   headings), kept when the footprint clearance is at least ``anchor_margin``, most open first and
@@ -309,17 +311,6 @@ def _beam(frontier: list[Candidate], count: int, rank=None) -> list[Candidate]:
 def _pose_distance(p: np.ndarray, q: np.ndarray) -> float:
     """Distance [m] between poses: position, plus ``HEADING_WEIGHT`` m per radian of heading."""
     return float(math.hypot(p[0] - q[0], p[1] - q[1]) + HEADING_WEIGHT * abs(wrap_angle(p[2] - q[2])))
-
-
-def _spread(cands: list[Candidate], count: int, min_distance: float) -> list[Candidate]:
-    out: list[Candidate] = []
-    for c in cands:
-        if len(out) >= count:
-            break
-        if all(math.hypot(c.pose[0] - d.pose[0], c.pose[1] - d.pose[1]) >= min_distance
-               or abs(wrap_angle(c.pose[2] - d.pose[2])) >= OPEN_DEDUP_HEADING for d in out):
-            out.append(c)
-    return out
 
 
 def deduplicate(cands: list[Candidate]) -> list[Candidate]:

@@ -3,13 +3,13 @@
 One proposal:
 
 1. per scene, once (cached): the free-space model (:class:`~.reach.FreeSpace`), the staging-pose
-   candidates (:mod:`.candidates`), the search graph and its edge cache;
+   candidates (:mod:`.candidates`, :mod:`.bridges`), the search graph and its caches;
 2. per call: the knowledge rules (:mod:`.knowledge`) and the revision from the earlier attempts
    (:mod:`.revise`: bans, hot spots, shifted anchors, mode penalties);
-3. the search (:mod:`.planner`) for the cheapest plan under both; if the strict search (every
-   single-gear guess clear by ``edge_margin``) finds nothing, a relaxed one (margin
-   ``relaxed_margin``, colliding guesses allowed at a price) proposes the least-bad plan;
-4. a rationale per segment (:mod:`.explain`).
+3. the search (:mod:`.planner`) for the cheapest plan under both, grown from the more confined
+   end (and from the other one if that finds nothing); guesses that miss ``edge_margin`` are
+   priced, not excluded, so a plan is proposed whenever the candidates allow one;
+4. a rationale per segment (:mod:`.explain`), with exact guess clearances.
 
 ``feedback`` writes the maneuver-level diagnosis of a failed attempt in words. The decider
 never raises on a scene it cannot plan: the proposal then has ``plan=None`` and an ``error``.
@@ -113,13 +113,15 @@ class GeometricDecider(Decider):
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
         graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
-        connector = Connector(free, o.radius_factors, o.sample_spacing)
+        connector = Connector(free, o.radius_factors, o.sample_spacing, o.hermite)
+        # "beyond the goal" (knowledge tag stage:far_side): along the start heading if it points
+        # towards the goal, else along start -> goal
         heading = np.array([math.cos(scene.start.theta), math.sin(scene.start.theta)])
-        to_goal = scene.goal.as_array()[:2] - scene.start.as_array()[:2]
-        if float(heading @ to_goal) > 0.0 or np.hypot(*to_goal) < 1e-9:
+        chord = scene.goal.as_array()[:2] - scene.start.as_array()[:2]
+        if float(heading @ chord) > 0.0 or np.hypot(*chord) < 1e-9:
             axis = heading
         else:
-            axis = to_goal / np.hypot(*to_goal)
+            axis = chord / np.hypot(*chord)
         counts = {k: sum(c.source == k for c in cands) for k in ("goal", "start", "open", "bridge")}
         model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
                            time.perf_counter() - t0, from_start)

@@ -20,9 +20,10 @@ class GeometricOptions:
 
     # -- single-gear reachability (the OCP's own Dubins initial guess, checked with a margin)
     edge_margin: float = 0.06  # [m] footprint clearance required along a connecting Dubins path (OCP: 0.05)
-    relaxed_margin: float = 0.0  # [m] margin at which the overlap of a guess that misses edge_margin is measured
+    overlap_margin: float = 0.0  # [m] margin at which the overlap of a guess that misses edge_margin is measured
     sample_spacing: float = 0.25  # [m] arc length between checked footprints (the OCP scores its guess at 0.25 m)
     radius_factors: tuple[float, ...] = (1.0, 1.3, 1.8)  # Dubins radii, x R_min (as the segment OCP)
+    hermite: bool = False  # also count on the OCP's cubic Hermite guess (measured worse: see docs)
     max_edge_length: float = 25.0  # [m] longer single-gear connections are not considered
     # -- staging-pose candidates
     anchor_margin: float = 0.15  # [m] footprint clearance of an intermediate anchor, at least
@@ -52,7 +53,7 @@ class GeometricOptions:
     edge_clearance_good: float = 0.35  # [m] path clearance that earns no penalty
     edge_clearance_cost: float = 3.0  # [m] penalty of a path at the margin (linear below the good value)
     goal_turn_cost: float = 2.0  # [m per rad] heading change inside the final segment, times confinement
-    relaxed_overlap_cost: float = 40.0  # [m per m] penalty per metre of guess path whose footprint overlaps
+    overlap_cost: float = 40.0  # [m per m] penalty per metre of guess path whose footprint overlaps
     tight_cost: float = 6.0  # [m] penalty of a guess that misses edge_margin (on top of the overlap)
     heuristic_weight: float = 2.0  # [-] weighted A*: f = g + w h (w > 1 trades optimality for speed)
     max_expansions: int = 6000  # [-] search states expanded per plan, at most
@@ -67,7 +68,6 @@ class GeometricOptions:
     terminal_eps: float = 0.50  # [m] eps_task
     terminal_k: float = 0.5  # [-] k
     terminal_heading_tol: float = 0.15  # [rad] heading tolerance of intermediate terminal regions
-    alternatives: int = 4  # [-] ranked plans kept per search (for revisions and the ablation)
     # -- revision
     hotspot_extra: float = 0.15  # [m] room beyond the reported shortfall around a collision
     hotspot_max: float = 0.60  # [m] largest required distance from a collision hot spot
@@ -82,6 +82,10 @@ class GeometricOptions:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.type in ("bool", bool):
+                if not isinstance(value, bool):
+                    raise ConfigError(f"GeometricOptions.{f.name} must be true or false, got {value!r}")
+                continue
             if isinstance(value, tuple):
                 if not value or not all(_is_number(v) and v >= 0.0 for v in value):
                     raise ConfigError(f"GeometricOptions.{f.name} must be a non-empty tuple of numbers >= 0, got {value!r}")
@@ -102,8 +106,8 @@ class GeometricOptions:
             raise ConfigError(f"GeometricOptions.max_segments must lie in 1..8 (the plan schema), got {self.max_segments}")
         if min(self.radius_factors) < 1.0:
             raise ConfigError(f"GeometricOptions.radius_factors must be >= 1 (x R_min), got {self.radius_factors}")
-        if self.relaxed_margin > self.edge_margin:
-            raise ConfigError("GeometricOptions.relaxed_margin must not exceed edge_margin")
+        if self.overlap_margin > self.edge_margin:
+            raise ConfigError("GeometricOptions.overlap_margin must not exceed edge_margin")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None) -> "GeometricOptions":

@@ -14,7 +14,7 @@ Cost of a plan, in metres of driving (``GeometricOptions``):
   space, where Algorithm 1 also grants a wide terminal region);
 * per segment, ``edge_clearance_cost x (1 - c / edge_clearance_good)`` when its guess passes
   closer than ``edge_clearance_good``; a guess that misses ``edge_margin`` costs
-  ``relaxed_overlap_cost`` per metre of overlapping path plus ``edge_clearance_cost`` and
+  ``overlap_cost`` per metre of overlapping path plus ``edge_clearance_cost`` and
   ``tight_cost`` (it stays
   possible: the OCP can push a slightly colliding guess clear, but clean plans win);
 * ``fragile_cost`` (four times for the worst case) when a segment's guess turns into a loop if the
@@ -189,7 +189,7 @@ class Planner:
         if r.feasible:
             cost += o.edge_clearance_cost * float(np.clip(1.0 - r.clearance / o.edge_clearance_good, 0.0, 1.0))
         else:
-            cost += (o.relaxed_overlap_cost * r.colliding + o.hotspot_cost * r.intrusion
+            cost += (o.overlap_cost * r.colliding + o.hotspot_cost * r.intrusion
                      + o.edge_clearance_cost + o.tight_cost)
         a, b, _ = self.real(x, y, d)
         if b == GOAL:
@@ -227,7 +227,7 @@ class Planner:
 
         Lazy (LazySP-style): the A* prices every connection from the vectorised screen and
         cheap estimates -- a connection whose guess certainly collides is not excluded but costs
-        ``relaxed_overlap_cost`` per metre of certain overlap, so that a plan is always found
+        ``overlap_cost`` per metre of certain overlap, so that a plan is always found
         when one exists at all, while clean connections are strongly preferred. The plan it finds
         is then checked connection by connection with the exact test (:meth:`EdgeCache.reach`,
         margin ``edge_margin``); a connection whose exact result is worse than its estimate is
@@ -294,19 +294,28 @@ class Planner:
 
     def _exact(self, a: int, b: int, d: int, exact: dict) -> Reach:
         """Exact record of the real segment a -> b (kept in ``exact``): the margin test; if it fails,
-        the overlap at ``relaxed_margin`` and the hot-spot intrusion, which price it."""
+        the overlap at ``overlap_margin`` and the hot-spot intrusion, which price it."""
         o = self.o
         poses, keys, clear = self.g.poses, self.g.keys, self.g.clearance
         ends = (float(clear[a]), float(clear[b]))
         r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.edge_margin, self.p.hotspots,
                              o.max_edge_length, ends, False)
         if not r.feasible:
-            r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.relaxed_margin, self.p.hotspots,
+            r = self.cache.reach(keys[a], keys[b], poses[a], poses[b], d, o.overlap_margin, self.p.hotspots,
                                  o.max_edge_length, ends, True)
             r = replace(r, feasible=False)
         exact[(keys[a], keys[b], d)] = r
         self.exact_tests += 1
         return r
+
+    def _near_hotspot(self, a: int, b: int, length: float) -> bool:
+        """Whether a hot spot may constrain a guess of ``length`` between nodes a and b (the guess
+        stays within length / 2 of their midpoint)."""
+        if not self.p.hotspots:
+            return False
+        mid = 0.5 * (self.g.poses[a, :2] + self.g.poses[b, :2])
+        reach = 0.5 * length + self.cache.connector.free.vehicle.circumradius
+        return any(math.hypot(h.point[0] - mid[0], h.point[1] - mid[1]) <= reach + h.reach for h in self.p.hotspots)
 
     def _search_step(self, a: int, b: int, gear: int) -> tuple[int, int, int]:
         """The search step (x, y, d) of the real segment a -> b in ``gear`` (inverse of :meth:`real`)."""
@@ -356,7 +365,7 @@ class Planner:
                     cd = cd[cd != dst]
                 if len(cd) == 0:
                     continue
-                overlap = np.where(passes[cd], 0.0, o.relaxed_overlap_cost * colliding[cd] + o.edge_clearance_cost
+                overlap = np.where(passes[cd], 0.0, o.overlap_cost * colliding[cd] + o.edge_clearance_cost
                                    + o.tight_cost)
                 f = (g_cost[sid] + dist[cd] + o.segment_cost + (o.gear_change_cost if gear not in (0, d) else 0.0)
                      + node_extra[cd] + overlap + w * h[cd])
@@ -400,7 +409,7 @@ class Planner:
                 if r is None:
                     r = self._estimate(x, y, d, a, b, rg)
                     estimated += 1
-                    if (r.feasible and (r.clearance < o.exact_below or self.p.hotspots)
+                    if (r.feasible and (r.clearance < o.exact_below or self._near_hotspot(a, b, r.length))
                             and self.exact_tests < o.max_exact):
                         r = self._exact(a, b, rg, exact)  # the estimate cannot tell: test it now
                 robustness = self._robust(sid, x, y, d, r, states, parent, via) if r.feasible else 2

@@ -29,9 +29,9 @@ import ompl.base as ob
 
 from parkmind.decision.geometric import dubins, hermite
 from parkmind.geometry.clearance import clearances
-from parkmind.ocp.guess import hermite_path
 from parkmind.geometry.cspace import in_cfree_many
 from parkmind.geometry.sdf import SignedDistanceField
+from parkmind.ocp.guess import hermite_path
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import VehicleParams
 
@@ -41,7 +41,9 @@ END_RELIEF = 1.0  # [m] of path next to an end pose tighter than the margin wher
 COVER_DISCS = 4  # [-] discs covering the footprint (fast "surely free" test)
 INNER_POINTS = 4  # [-] axis points whose inscribed discs lie in the footprint (fast "surely colliding" test)
 HERMITE = 0.0  # the "radius factor" that stands for the OCP's Hermite candidate
-HERMITE_CURVATURE = 1.3  # [x kappa_max] Hermite guesses curving more than this are not counted on
+HERMITE_CURVATURE = 1.6  # [x kappa_max] a Hermite guess curving more than this is not drivable as it is
+UNDRIVABLE = 5.0  # [m] overlap-equivalent of a Hermite guess too curved to drive
+OCP_TRIES = 3  # [-] candidates the segment OCP tries at most (SegmentOptions.max_tries)
 SCREEN_SPACING = 0.5  # [m] about this far apart are the poses of the vectorised screen (longest path)
 SCREEN_MAX_SAMPLES = 60  # [-] at most this many interior poses per guess in the screen
 ESTIMATE_SPACING = 0.75  # [m] about this far apart are the poses of a cheap connection estimate
@@ -66,8 +68,8 @@ class Reach:
     """Outcome of one single-gear connection test."""
 
     direction: int  # +1 forward, -1 reverse
-    feasible: bool  # a Dubins guess is collision-free with the margin
-    factor: float  # radius factor of the chosen guess (x R_min)
+    feasible: bool  # a guess the OCP would try keeps the margin and the hot spots
+    factor: float  # radius factor of that guess (x R_min; HERMITE for the Hermite curve)
     length: float  # [m] its length
     clearance: float  # [m] approximate smallest footprint clearance along it
     colliding: float  # [m] path length whose footprints fail the margin test (0 if feasible)
@@ -114,7 +116,8 @@ class FreeSpace:
     ``rear + w/2`` and ``front - w/2``, so a distance below ``w/2 - sdf_error`` at one of them
     proves a collision; ``COVER_DISCS`` discs of radius ``cover_radius`` cover the footprint, so
     distances of at least ``cover_radius + margin + sdf_error`` at all their centres prove the
-    margin. Only the poses in between get the exact shapely test."""
+    margin (nearest-node lookups: the bound grows by h / sqrt(2), ``nn_error``). Only the poses
+    in between get the exact shapely test."""
 
     def __init__(self, scene: Scene, sdf_resolution: float = 0.10):
         self.scene = scene
@@ -291,65 +294,69 @@ class Connector:
             self._spaces[f] = (space, space.allocState(), space.allocState(), space.allocState())
 
     def screen(self, x, targets: np.ndarray, outgoing: bool, max_length: float = math.inf):
-        """Certain-collision screen of the Dubins guesses between pose ``x`` and every pose of
-        ``targets`` ``(M, 3)``: forward paths x -> target (``outgoing``) or target -> x.
+        """Screen of the guesses between pose ``x`` and every pose of ``targets`` ``(M, 3)``:
+        forward paths x -> target (``outgoing``) or target -> x (a reverse segment uses the
+        forward path read backwards).
 
-        Returns ``(passes, length, factor, colliding)`` arrays ``(M,)``: whether some radius's
-        guess is at most ``max_length`` [m] long and not certainly colliding
-        (:meth:`FreeSpace.surely_hit` at poses about ``SCREEN_SPACING`` apart); the length [m]
-        and radius factor of the first such radius (else of the first radius); and, where none
-        passes, the smallest certainly-colliding path length [m] over the radii (0 where one passes,
-        inf where every guess is too long)."""
+        The candidates are the OCP's (:func:`parkmind.ocp.guess.path_candidates`: Dubins radii and
+        the Hermite curve), their overlap the "certainly colliding" samples
+        (:meth:`FreeSpace.surely_hit`, about ``SCREEN_SPACING`` apart; a Hermite curve more
+        curved than ``HERMITE_CURVATURE x kappa_max`` counts ``UNDRIVABLE``). Returns
+        ``(passes, length, factor, colliding)`` arrays ``(M,)`` for the best candidate in the
+        OCP's order (least overlap, then shortest): whether it is at most ``max_length`` [m]
+        long and not certainly colliding, its length [m], its radius factor (``HERMITE`` for the
+        Hermite curve) and its overlap [m] of path (inf: every guess too long)."""
         m = len(targets)
         x = np.asarray(x, dtype=float)[None, :]
-        passes = np.zeros(m, dtype=bool)
-        length = np.full(m, np.inf)
-        factor = np.full(m, self.factors[0])
-        colliding = np.full(m, np.inf)
-        todo = np.arange(m)
-        for f in self.factors:
-            if len(todo) == 0:
-                break
-            radius = self.free.vehicle.min_turning_radius * f
-            a, b = (x, targets[todo]) if outgoing else (targets[todo], x)
-            lf, turns, seg = dubins.shortest(a, b, radius)
-            if f == self.factors[0]:
-                length[todo] = lf
-            short = np.isfinite(lf) & (lf <= max_length)
-            hits = np.full(len(todo), np.inf)
-            idx = np.flatnonzero(short)
-            if len(idx):
-                k = int(min(SCREEN_MAX_SAMPLES, max(4, math.ceil(float(lf[idx].max()) / SCREEN_SPACING))))
-                fractions = np.linspace(0.0, 1.0, k + 2)[1:-1]
-                a_sel = a if len(a) == 1 else a[idx]
-                poses = dubins.sample(a_sel, turns[idx], seg[idx], radius, fractions)  # (T, K, 3)
-                hit = self.free.surely_hit(poses.reshape(-1, 3)).reshape(len(idx), -1)
-                hits[idx] = hit.sum(axis=1) * (lf[idx] / (k + 1))
-            ok = hits == 0.0
-            colliding[todo] = np.minimum(colliding[todo], hits)
-            sel = todo[ok]
-            passes[sel] = True
-            length[sel] = lf[ok]
-            factor[sel] = f
-            colliding[sel] = 0.0
-            todo = todo[~ok]
-        if self.hermite and len(todo):  # the OCP's Hermite candidate for what no Dubins guess clears
-            a, b = (x, targets[todo]) if outgoing else (targets[todo], x)
-            chord = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+        a, b = (x, targets) if outgoing else (targets, x)
+        lengths, hits, factors, kappas = [], [], [], []
+        clean_dubins = np.zeros(m, dtype=bool)
+        for k_f, f in enumerate(self.factors):
+            lf = np.full(m, np.inf)
+            hf = np.full(m, np.inf)
+            todo = np.arange(m) if k_f == 0 else np.flatnonzero(~clean_dubins)
+            if len(todo):
+                radius = self.free.vehicle.min_turning_radius * f
+                lt, turns, seg = dubins.shortest(a if len(a) == 1 else a[todo], b if len(b) == 1 else b[todo], radius)
+                lf[todo] = lt
+                short = np.flatnonzero(np.isfinite(lt) & (lt <= max_length))
+                if len(short):
+                    k = int(min(SCREEN_MAX_SAMPLES, max(4, math.ceil(float(lt[short].max()) / SCREEN_SPACING))))
+                    fractions = np.linspace(0.0, 1.0, k + 2)[1:-1]
+                    a_sel = a if len(a) == 1 else a[todo[short]]
+                    poses = dubins.sample(a_sel, turns[short], seg[short], radius, fractions)
+                    hit = self.free.surely_hit(poses.reshape(-1, 3)).reshape(len(short), -1)
+                    hf[todo[short]] = hit.sum(axis=1) * (lt[short] / (k + 1))
+            clean_dubins |= hf == 0.0
+            lengths.append(lf)
+            hits.append(hf)
+            factors.append(f)
+            kappas.append(np.zeros(m))
+        if self.hermite:  # the OCP's Hermite candidate competes on the same rule
+            chord = np.hypot(b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]) * np.ones(m)
             k = int(min(SCREEN_MAX_SAMPLES, max(4, math.ceil(2.0 * float(chord.max(initial=0.0)) / SCREEN_SPACING))))
-            fractions = np.linspace(0.0, 1.0, k + 2)
-            # forward curve a -> b; the reverse segment b -> a uses the same curve read backwards
-            poses, lh, kappa = hermite.sample(a, b, 1, fractions)
-            ok = (lh <= max_length) & (kappa <= HERMITE_CURVATURE * self.kmax) & (chord > 1e-6)
-            idx = np.flatnonzero(ok)
-            if len(idx):
-                hit = self.free.surely_hit(poses[idx, 1:-1].reshape(-1, 3)).reshape(len(idx), -1).any(axis=1)
-                sel = todo[idx[~hit]]
-                passes[sel] = True
-                length[sel] = lh[idx[~hit]]
-                factor[sel] = HERMITE
-                colliding[sel] = 0.0
-        return passes, length, factor, colliding
+            poses, lh, kappa = hermite.sample(a, b, 1, np.linspace(0.0, 1.0, k + 2))
+            hh = np.full(m, np.inf)
+            short = np.flatnonzero((lh <= max_length) & (chord > 1e-6))
+            if len(short):
+                hit = self.free.surely_hit(poses[short, 1:-1].reshape(-1, 3)).reshape(len(short), -1)
+                hh[short] = hit.sum(axis=1) * (lh[short] / (k + 1))
+            lengths.append(np.where(chord > 1e-6, lh, np.inf))
+            hits.append(hh)
+            factors.append(HERMITE)
+            kappas.append(kappa)
+        L, H, K = np.stack(lengths), np.stack(hits), np.stack(kappas)  # (C, M)
+        F = np.broadcast_to(np.asarray(factors)[:, None], L.shape)
+        # an undrivable Hermite curve is only a wasted first try: the OCP retries with the next
+        # candidate (docs/ocp.md), so it counts as colliding here
+        undrivable = (F == HERMITE) & (K > HERMITE_CURVATURE * self.kmax)
+        H = np.where(undrivable, np.maximum(H, UNDRIVABLE), H)
+        # the OCP's order among what is left: least overlap, then shortest
+        order = np.lexsort((L, H), axis=0)[0]
+        cols = np.arange(m)
+        length, overlap, factor = L[order, cols], H[order, cols], F[order, cols]
+        passes = (overlap == 0.0) & (length <= max_length)
+        return passes, length, factor, overlap
 
     def estimate(self, a, b, direction: int, factor: float) -> tuple[float, float, float]:
         """Cheap approximate ``(length [m], clearance [m], total turn [rad])`` of one guess (numpy
@@ -419,47 +426,54 @@ class Connector:
     def reach(self, a, b, direction: int, margin: float, hotspots: tuple[HotSpot, ...] = (),
               max_length: float = math.inf, end_clearance: tuple[float, float] | None = None,
               need_overlap: bool = False) -> Reach:
-        """Test the single-gear connection a -> b (see the module docstring). The first radius
-        whose guess passes wins (the OCP prefers the shortest collision-free guess); if none
-        passes, the guess with the least colliding length (then hot-spot intrusion) is reported.
-        With ``need_overlap`` the colliding length is measured exactly (no early exit)."""
+        """Test the single-gear connection a -> b (see the module docstring).
+
+        The candidates are taken in the OCP's own order -- among the Dubins radii and the Hermite
+        curve, the least overlapping (at zero margin, samples ``sample_spacing`` apart), then the
+        shortest -- and the first of the ``OCP_TRIES`` the OCP would try that keeps ``margin``
+        and the hot spots (a Hermite guess must also be drivable, ``HERMITE_CURVATURE``) makes
+        the connection reachable. With ``need_overlap`` the colliding length is measured on every
+        sample (no early exit)."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
-        best: Reach | None = None
-
-        def better(cand: Reach) -> bool:
-            return best is None or (cand.colliding, cand.intrusion) < (best.colliding, best.intrusion)
-
-        candidates = self.factors + ((HERMITE,) if self.hermite else ())
-        for f in candidates:
-            if f == HERMITE:
-                p, q = (a, b) if direction > 0 else (b, a)
-                _, _, kappa = hermite.sample(p[None], q[None], 1, np.linspace(0.0, 1.0, 41))
-                if float(kappa[0]) > HERMITE_CURVATURE * self.kmax or np.hypot(*(b[:2] - a[:2])) < 1e-6:
-                    continue
+        cands = []
+        for f in self.factors + ((HERMITE,) if self.hermite else ()):
+            if f == HERMITE and np.hypot(*(b[:2] - a[:2])) < 1e-6:
+                continue
             length = self.length(b, a, f) if direction < 0 else self.length(a, b, f)
             if length > max_length:
-                if best is None:
-                    best = Reach(direction, False, f, length, -math.inf, math.inf, math.inf)
                 continue
-            if not need_overlap:  # coarse certain-collision screen first (most connections fail here)
-                coarse = self.path(a, b, direction, f, COARSE_FACTOR * self.spacing)
-                hit = self.free.surely_hit(coarse[1:-1]) if len(coarse) > 2 else np.zeros(0, dtype=bool)
-                if np.any(hit):
-                    cand = Reach(direction, False, f, length, -math.inf, COARSE_FACTOR * self.spacing * float(hit.sum()), math.inf)
-                    best = cand if better(cand) else best
-                    continue
+            coarse = self.path(a, b, direction, f, COARSE_FACTOR * self.spacing)
+            hit = self.free.surely_hit(coarse[1:-1]) if len(coarse) > 2 else np.zeros(0, dtype=bool)
+            if np.any(hit):
+                cands.append((COARSE_FACTOR * self.spacing * float(hit.sum()), length, f, None))
+                continue
             poses = self.path(a, b, direction, f)
+            overlap = float(np.count_nonzero(~self.free.free(poses, 0.0))) * self.spacing
+            cands.append((overlap, length, f, poses))
+        if not cands:
+            return Reach(direction, False, self.factors[0], math.inf, -math.inf, math.inf, math.inf)
+        best: Reach | None = None
+        # the OCP's order (least overlap, then shortest); it retries up to OCP_TRIES candidates
+        for overlap, length, f, poses in sorted(cands, key=lambda c: (c[0], c[1]))[:OCP_TRIES]:
+            if poses is None:
+                poses = self.path(a, b, direction, f)
             ok = self._check(poses, margin, (), end_clearance, stop=not need_overlap)
             colliding = float(np.count_nonzero(~ok)) * self.spacing
             intrusion = self.free.intrusion(poses, hotspots)
             turn = float(np.sum(np.abs(np.diff(np.unwrap(poses[:, 2])))))
+            if f == HERMITE:
+                p, q = (a, b) if direction > 0 else (b, a)
+                kappa = float(hermite.sample(p[None], q[None], 1, np.linspace(0.0, 1.0, 41))[2][0])
+                if kappa > HERMITE_CURVATURE * self.kmax:
+                    colliding = max(colliding, UNDRIVABLE)
             if colliding == 0.0 and intrusion == 0.0:
                 inner = poses[1:-1:2]
                 clear = float(np.min(self.free.clearance(inner))) if len(inner) else math.inf
                 return Reach(direction, True, f, length, clear, 0.0, turn)
             cand = Reach(direction, False, f, length, -math.inf, colliding, turn, intrusion)
-            best = cand if better(cand) else best
+            if best is None or (cand.colliding, cand.intrusion) < (best.colliding, best.intrusion):
+                best = cand
         return best
 
     def _check(self, poses: np.ndarray, margin: float, hotspots, end_clearance=None, stop: bool = True) -> np.ndarray:

@@ -106,7 +106,7 @@ class Reviser:
         self.scene = scene
         self.free = free
         self.o = options
-        self.connector = connector or Connector(free, options.radius_factors, options.sample_spacing)
+        self.connector = connector or Connector(free, options.radius_factors, options.sample_spacing, options.hermite)
 
     def revision(self, context: DecisionContext) -> Revision:
         o = self.o
