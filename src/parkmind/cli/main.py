@@ -94,3 +94,8 @@ app.command("plan")(plan_command)
 from parkmind.cli.simulate import simulate_command  # noqa: E402
 
 app.command("simulate")(simulate_command)
+
+from parkmind.cli.bench import bench_command, report_command  # noqa: E402
+
+app.command("bench")(bench_command)
+app.command("report")(report_command)

@@ -18,6 +18,9 @@ conservatism beyond the margin, anywhere on the outline. A unit normal (angle ``
 
 The OCP applies each interval's hyperplane to the corners of *both* end knots (so it clears their
 convex hull, which contains the swept footprint up to the arc sagitta; see docs/ocp.md).
+That guarantee holds only where the slack is zero and for the pieces the knot included:
+:func:`interval_violations` checks it after the solve, exactly and against every obstacle and
+the boundary (:func:`interval_clearance`), instead of trusting the NLP's slack.
 """
 
 from __future__ import annotations
@@ -34,7 +37,8 @@ import shapely
 from shapely.geometry import Polygon
 
 from parkmind.geometry.convex import convex_decomposition, workspace_exterior_pieces
-from parkmind.geometry.footprint import body_corners
+from parkmind.geometry.footprint import body_corners, footprint_corners
+from parkmind.ocp.result import Violation
 
 PieceKind = Literal["obstacle", "boundary"]
 EXTERIOR_PAD_EXTRA = 1.0  # [m] pad of B beyond the vehicle circumradius (B \ W exterior pieces)
@@ -221,3 +225,140 @@ def max_separation(vehicle, pose, vertices, *, starts: int = 8) -> float:
         # (with b = max_m n.v_m every vertex row holds and the corner rows hold with this margin)
         best = max(best, float(np.min(corners @ n) - np.max(verts @ n)))
     return best
+
+
+# -- exact post-solve check of the interval rows ----------------------------------------------------
+HULL_OVERLAP_FLOOR = 1e-9  # [m] smallest reported overlap of a hull that intersects a target
+
+
+def interval_hulls(vehicle, poses) -> np.ndarray:
+    """Convex hulls ``(N,)`` (shapely polygons) of the footprints at knots ``t - 1`` and ``t`` for
+    ``t = 1..N`` of ``poses`` ``(N + 1, 3)``: the region each interval's hyperplanes must clear."""
+    corners = footprint_corners(vehicle, np.asarray(poses, dtype=float)[:, :3])
+    pts = np.concatenate([corners[:-1], corners[1:]], axis=1)  # (N, 8, 2)
+    return shapely.convex_hull(shapely.multipoints(pts))
+
+
+def _overlap(hull, region, outside: bool) -> float:
+    """Depth proxy [m] > 0 of the overlap of ``hull`` with ``region`` (``outside``: with the
+    complement of ``region``): the deepest hull vertex in it, or region vertex inside the hull,
+    measured to the other shape's boundary (a lower bound of the penetration depth)."""
+    hv = shapely.points(np.asarray(shapely.get_coordinates(hull)))
+    inside = ~shapely.covered_by(hv, region) if outside else shapely.covered_by(hv, region)
+    best = float(np.max(shapely.distance(hv[inside], region.exterior), initial=0.0))
+    rv = shapely.points(np.asarray(shapely.get_coordinates(region.exterior)))
+    rin = shapely.contains(hull, rv)
+    best = max(best, float(np.max(shapely.distance(rv[rin], hull.exterior), initial=0.0)))
+    return max(best, HULL_OVERLAP_FLOOR)
+
+
+def interval_clearance(scene, poses) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Signed clearance of every interval hull (:func:`interval_hulls`) to every obstacle and to
+    the workspace boundary: ``(obstacle (N, M), boundary (N,), boundary_edge (N,))`` [m].
+
+    Positive values are exact distances (to the boundary of W while the hull lies inside W);
+    an overlap gives minus a depth proxy (:func:`_overlap`), so ``<= 0`` iff the hull touches or
+    overlaps. ``boundary_edge`` is the workspace edge nearest to the hull."""
+    hulls = interval_hulls(scene.vehicle, poses)
+    n = len(hulls)
+    obstacles = np.array(scene.obstacles, dtype=object)
+    obst = np.zeros((n, len(obstacles)))
+    if len(obstacles):
+        obst = shapely.distance(hulls[:, None], obstacles[None, :])
+        for t, j in zip(*np.nonzero(shapely.intersects(hulls[:, None], obstacles[None, :]))):
+            obst[t, j] = -_overlap(hulls[t], obstacles[j], outside=False)
+    W = scene.workspace
+    ring = np.asarray(W.exterior.coords)
+    edges = shapely.linestrings(np.stack([ring[:-1], ring[1:]], axis=1))
+    edge = np.argmin(shapely.distance(hulls[:, None], edges[None, :]), axis=1).astype(int)
+    bound = shapely.distance(hulls, W.exterior)
+    for t in np.flatnonzero(~shapely.covered_by(hulls, W)):
+        bound[t] = -_overlap(hulls[t], W, outside=True)
+    return obst, bound, edge
+
+
+def excursion_bound(vehicle, X, U, dt: float) -> np.ndarray:
+    """Upper bound ``(N,)`` [m] on how far the swept footprint of each knot interval leaves the
+    convex hull of its two end footprints (:func:`interval_hulls`), for the kinematic bicycle with
+    the interval's constant controls ``(a, omega)`` (``v``, ``delta`` linear in time).
+
+    The footprint at any time is the convex hull of its corners, so it suffices that every corner
+    stays within the bound of its own chord (which lies in the hull). A corner ``q`` (body frame,
+    from the rear axle) moves with velocity ``v R(theta) w(kappa)``, ``w = (1 - kappa q_y,
+    kappa q_x)``, ``kappa = tan(delta) / L``. Over the interval its path has length
+    ``l_q <= l_ref max|w|`` (``l_ref`` the rear-axle travel) and, while ``v`` keeps its sign, a
+    direction within ``beta = |dtheta| + |dpsi|`` of its chord (``dtheta <= l_ref max|kappa|``,
+    ``psi = atan2(kappa q_x, 1 - kappa q_y)`` is monotone in ``kappa``, and ``kappa`` in time), so
+    its distance from the chord is at most ``l_q sin(min(beta, pi/2)) / 2``; if ``v`` changes
+    sign, at most ``l_q / 2``. Loose (about 4x the arc sagitta of a uniform turn) but rigorous;
+    with the sedan's step bound and steering changes of up to ~0.2 rad per interval it stays
+    below ``d_safe - slack_tol``."""
+    X, U = np.asarray(X, dtype=float), np.asarray(U, dtype=float)
+    L = vehicle.wheelbase
+    v0, v1 = X[:-1, 3], X[1:, 3]
+    a = U[:, 0]
+    flip = v0 * v1 < 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        l_flip = np.where(np.abs(a) > 0.0, (v0**2 + v1**2) / (2.0 * np.abs(a)), 0.0)
+    l_ref = np.where(flip, l_flip, 0.5 * dt * (np.abs(v0) + np.abs(v1)))
+    k0, k1 = np.tan(X[:-1, 4]) / L, np.tan(X[1:, 4]) / L
+    k_abs = np.maximum(np.abs(k0), np.abs(k1))
+    q = body_corners(vehicle)  # (4, 2)
+    out = np.zeros(len(U))
+    for qx, qy in q:
+        w0, w1 = np.hypot(1.0 - k0 * qy, k0 * qx), np.hypot(1.0 - k1 * qy, k1 * qx)  # |w| convex in kappa
+        l_q = l_ref * np.maximum(w0, w1)
+        dpsi = np.abs(np.arctan2(k1 * qx, 1.0 - k1 * qy) - np.arctan2(k0 * qx, 1.0 - k0 * qy))
+        beta = np.minimum(l_ref * k_abs + dpsi, 0.5 * math.pi)
+        e = np.where(flip, 0.5 * l_q, 0.5 * l_q * np.sin(beta))
+        out = np.maximum(out, e)
+    return out
+
+
+def interval_violations(scene, X, required, times=None, U=None, dt: float | None = None) -> list[Violation]:
+    """The interval rows of the OCP checked exactly: per obstacle and per boundary edge the worst
+    interval whose hull (:func:`interval_hulls` of the poses ``X[:, :3]``, knots ``0..N``) is
+    closer than needed. ``required`` [m] is per obstacle, then the boundary, shape ``(M + 1,)``,
+    as for the knots; with the states ``X (N + 1, 5)``, controls ``U (N, 2)`` and ``dt`` [s]
+    the need of interval ``t`` is at least its :func:`excursion_bound` as well. ``step`` of a
+    violation is the interval's end knot ``t``; ``times`` ``(N + 1,)`` are the knot times [s].
+
+    A solution passes iff every hull keeps the need: then every separating hyperplane of the OCP
+    holds without slack for every piece (selected or not), and the swept footprint between the
+    knots, which leaves the hull by less than the excursion bound, is clear. A slack in use, or
+    an obstacle the knots' piece selection missed, shows up here even where the knots themselves
+    keep ``d_safe``."""
+    X = np.asarray(X, dtype=float)
+    if len(X) < 2:
+        return []
+    required = np.broadcast_to(np.asarray(required, dtype=float), (len(scene.obstacles) + 1,))
+    times = np.full(len(X), np.nan) if times is None else np.asarray(times, dtype=float)
+    poses = X[:, :3]
+    excursion = np.zeros(len(X) - 1)
+    if U is not None and dt is not None and X.shape[1] >= 5:
+        excursion = excursion_bound(scene.vehicle, X, U, float(dt))
+    obst, bound, edge = interval_clearance(scene, poses)
+    out: list[Violation] = []
+
+    def add(kind, req: float, t: int, c: float, label: str, **kw):
+        need = max(req, float(excursion[t]))
+        state = "overlaps" if c <= 0.0 else f"comes within {c:.3f} m of"
+        why = (f"the motion between the knots may leave the hull by up to {excursion[t]:.3f} m" if excursion[t] > req
+               else "the interval's separating hyperplane needs slack, the motion between the knots is not certified")
+        out.append(Violation(
+            kind, need - c, "m", t + 1, float(times[t + 1]), tuple(float(v) for v in poses[t + 1]), clearance=c,
+            detail=f"the convex hull of the footprints at knots {t} and {t + 1} {state} {label} (required "
+                   f"{max(need, 0.0):.3f} m): {why}", **kw))
+
+    for j in range(obst.shape[1]):
+        short = np.maximum(required[j], excursion) - obst[:, j]
+        t = int(np.argmax(short))
+        if short[t] > 0.0:
+            add("obstacle", float(required[j]), t, float(obst[t, j]), f"obstacles[{j}]", obstacle=j)
+    short_b = np.maximum(required[-1], excursion) - bound
+    for e in np.unique(edge):
+        short = np.where(edge == e, short_b, -np.inf)
+        t = int(np.argmax(short))
+        if short[t] > 0.0:
+            add("boundary", float(required[-1]), t, float(bound[t]), f"workspace boundary edge {int(e)}", edge=int(e))
+    return out

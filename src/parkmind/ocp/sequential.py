@@ -8,6 +8,16 @@ This is the low-level layer of the paper end to end (§III-A.2, §III-A.3), usab
    :func:`parkmind.ocp.solve_segment`;
 3. the assembled trajectory is checked by the independent validator and measured.
 
+**Backtracking** (our addition; the paper solves the segments strictly in sequence): a terminal
+region T_i lets segment i end up to r_i and Delta theta_tol off its anchor, and where the next
+segment is short that slack can leave it nothing feasible (a 0.7 m correction that must also
+remove 8 deg of heading, or a start already on its anchor with only the heading wrong). So when
+segment i+1 fails and segment i ended off its anchor (more than ``BACKTRACK_POS`` /
+``BACKTRACK_HEADING``), segment i is solved once more with a tight terminal region around the
+same anchor (``TIGHT_RADIUS``, ``TIGHT_HEADING``, the goal weights) and segment i+1 is retried
+from there. Each segment is tightened at most once; the decider's anchors are never moved. The
+tightened region is a subset of T_i, and it is what the result reports and the validator checks.
+
 The sequence stops at the first segment that fails (its successors would start from a state the
 plan did not intend); the failed segment's best iterate is kept in the partial trajectory and its
 diagnostics say why. Non-convergence is a status of :class:`PlanResult`, never an exception.
@@ -15,8 +25,9 @@ diagnostics say why. Non-convergence is a status of :class:`PlanResult`, never a
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -32,6 +43,10 @@ from parkmind.trajectory import Trajectory
 from parkmind.validation import Metrics, ValidationOptions, ValidationReport, compute_metrics, validate
 
 RESULT_FORMAT = "parkmind.result/1"
+BACKTRACK_POS = 0.02  # [m] segment i ended this far from its anchor: worth tightening
+BACKTRACK_HEADING = 0.02  # [rad] ... or this far off its heading
+TIGHT_RADIUS = 0.005  # [m] r of the tightened terminal region
+TIGHT_HEADING = 0.005  # [rad] heading tolerance of the tightened terminal region
 
 
 @dataclass(frozen=True)
@@ -43,6 +58,7 @@ class PlanOptions:
     validation: ValidationOptions = field(default_factory=ValidationOptions)
     transcription: MultipleShooting = field(default_factory=MultipleShooting)
     solver: Ipopt | CasadiSolver = field(default_factory=Ipopt)
+    backtrack: bool = True  # re-solve segment i on a tight region when segment i+1 fails (see module doc)
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +80,7 @@ class PlanResult:
     metrics: Metrics | None
     timing: dict[str, float]  # [s] grounding, segments, validation, total
     failed_segment: int | None = None
+    backtracked: tuple[int, ...] = ()  # segments re-solved on a tightened terminal region
 
     @property
     def message(self) -> str:
@@ -92,6 +109,7 @@ class PlanResult:
             "metrics": None if self.metrics is None else self.metrics.to_dict(),
             "timing": dict(self.timing),
             "segments": [s.to_dict(origin) for s in self.segments],
+            "backtracked": list(self.backtracked),
         }
 
 
@@ -101,34 +119,71 @@ def initial_state(scene: Scene) -> np.ndarray:
     return np.array([s.x, s.y, s.theta, 0.0, 0.0])
 
 
+def tightened(seg: GroundedSegment, params: GroundingParams) -> GroundedSegment:
+    """``seg`` with a tight terminal region around the same anchor and the goal weights."""
+    return replace(seg, radius=min(seg.radius, TIGHT_RADIUS), heading_tol=min(seg.heading_tol, TIGHT_HEADING),
+                   w_pos=params.w_pos_goal, w_theta=params.w_theta_goal)
+
+
+def _off_anchor(res: SegmentResult, seg: GroundedSegment) -> bool:
+    x, y, th = (float(v) for v in res.final_state[:3])
+    dth = abs(math.remainder(th - seg.anchor.theta, 2.0 * math.pi))
+    return math.hypot(x - seg.anchor.x, y - seg.anchor.y) > BACKTRACK_POS or dth > BACKTRACK_HEADING
+
+
 def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOptions = PlanOptions(),
                    t_ground: float = 0.0) -> PlanResult:
-    """Steps 2-3 of :func:`solve_plan` for an already grounded plan."""
+    """Steps 2-3 of :func:`solve_plan` for an already grounded plan (with backtracking)."""
     t0 = time.perf_counter()
-    x = initial_state(scene)
+    grounded = list(grounded)
+    starts = [initial_state(scene)]
     results: list[SegmentResult] = []
-    for seg in grounded:
-        res = solve_segment(scene, x, seg, options.segment, transcription=options.transcription, solver=options.solver)
+    backtracked: list[int] = []
+    solver_time = 0.0  # [s] every solver call, superseded ones included
+
+    def solve(x0, g: GroundedSegment) -> SegmentResult:
+        nonlocal solver_time
+        r = solve_segment(scene, x0, g, options.segment, transcription=options.transcription, solver=options.solver)
+        solver_time += r.solve_time
+        return r
+
+    i = 0
+    while i < len(grounded):
+        res = solve(starts[i], grounded[i])
+        if (not res.success and options.backtrack and i > 0 and (i - 1) not in backtracked
+                and _off_anchor(results[i - 1], grounded[i - 1])):
+            backtracked.append(i - 1)
+            tight = tightened(grounded[i - 1], options.grounding)
+            prev = solve(starts[i - 1], tight)
+            if prev.success:
+                retry = solve(prev.final_state, grounded[i])
+                if retry.success:  # keep the tightened segment only when it helped
+                    grounded[i - 1], results[i - 1], starts[i] = tight, prev, prev.final_state
+                    res = retry
         results.append(res)
         if not res.success:
             break
-        x = res.final_state
+        starts.append(res.final_state)
+        i += 1
     t_seg = time.perf_counter() - t0
+    grounded = tuple(grounded)
     traj = Trajectory.concatenate([r.trajectory for r in results])
     failed = next((r.segment for r in results if not r.success), None)
-    timing = {"grounding": t_ground, "segments": t_seg, "solver": float(sum(r.solve_time for r in results))}
+    timing = {"grounding": t_ground, "segments": t_seg, "solver": solver_time}
+    bt = tuple(backtracked)
     if failed is not None:
         timing["validation"] = 0.0
         timing["total"] = t_ground + t_seg
-        return PlanResult(False, "segment_failed", plan, tuple(grounded), tuple(results), traj, None, None,
-                          timing, failed_segment=failed)
+        return PlanResult(False, "segment_failed", plan, grounded, tuple(results), traj, None, None,
+                          timing, failed_segment=failed, backtracked=bt)
     t1 = time.perf_counter()
     report = validate(scene, traj, grounded, options.validation)
     metrics = compute_metrics(traj, scene)
     timing["validation"] = time.perf_counter() - t1
     timing["total"] = t_ground + t_seg + timing["validation"]
     status = "validated" if report.ok else "validation_failed"
-    return PlanResult(report.ok, status, plan, tuple(grounded), tuple(results), traj, report, metrics, timing)
+    return PlanResult(report.ok, status, plan, grounded, tuple(results), traj, report, metrics, timing,
+                      backtracked=bt)
 
 
 def solve_plan(scene: Scene, plan: ManeuverPlan, options: PlanOptions = PlanOptions()) -> PlanResult:

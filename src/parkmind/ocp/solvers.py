@@ -23,12 +23,12 @@ class Ipopt:
     """IPOPT (interior point, the default). ``extra`` holds further ``ipopt.*`` options by bare
     name, e.g. ``{"mu_strategy": "adaptive"}``."""
 
-    max_iter: int = 400
+    max_iter: int = 150  # converged solves take 10-55 iterations; hopeless ones stop here, deterministically
     tol: float = 1e-6
     acceptable_tol: float = 1e-4
     print_level: int = 0
     linear_solver: str = "mumps"
-    max_wall_time: float = 2.0  # [s] per solver call (bounds the cost of hopeless segments)
+    max_wall_time: float = 30.0  # [s] per solver call: a safety net only (results must not depend on load)
     mu_strategy: str = "adaptive"  # barrier update; ~3x fewer iterations than "monotone" here
     extra: Mapping[str, Any] = field(default_factory=dict)
 

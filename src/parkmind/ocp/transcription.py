@@ -8,6 +8,8 @@ Everything except the *structure* ``(N, P, V, integrator, substeps, solver)`` is
 a bound: initial state, anchor, terminal tolerances, mode (via the velocity bounds), cost
 weights, vehicle geometry and the piece vertices. The NLP is built once per structure with SX
 symbols (``expand`` is implicit for SX) and cached, so a typical segment only pays for IPOPT.
+The cache is a bounded LRU (:data:`DEFAULT_CACHE_SIZE` structures, :func:`set_cache_size`,
+environment variable ``PARKMIND_NLP_CACHE_SIZE``; :func:`cache_info` has the statistics).
 Each knot ``t`` has its own ``P`` piece slots (the pieces near that part of the guess), so the
 row count grows with the local clutter, not with the whole scene. Unused slots hold far-away
 dummy triangles, and pieces with fewer than ``V`` vertices repeat their centroid (a strictly
@@ -23,12 +25,15 @@ knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal 
 
 from __future__ import annotations
 
+import os
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
+from parkmind.errors import ConfigError
 from parkmind.ocp.collision import footprint_corner_expr, separation_rows
 from parkmind.ocp.model import INTEGRATORS, NU, NX, step
 
@@ -227,23 +232,90 @@ def _knot_functions(P: int, V: int, integrator: str, substeps: int):
     return step_fn, stage_fn, sep_fn
 
 
-_CACHE: dict = {}
+# -- the cache of built NLPs: least recently used, bounded ------------------------------------------
+DEFAULT_CACHE_SIZE = 32  # [-] built NLP structures kept; override with PARKMIND_NLP_CACHE_SIZE or set_cache_size
+CACHE_SIZE_ENV = "PARKMIND_NLP_CACHE_SIZE"
+
+
+def _env_cache_size() -> int:
+    raw = os.environ.get(CACHE_SIZE_ENV, "").strip()
+    if not raw:
+        return DEFAULT_CACHE_SIZE
+    try:
+        value = int(raw)
+    except ValueError:
+        raise ConfigError(f"{CACHE_SIZE_ENV}={raw!r} is not an integer; set it to the number of NLPs to keep (>= 1)") from None
+    if value < 1:
+        raise ConfigError(f"{CACHE_SIZE_ENV}={raw!r} must be >= 1 (the NLP being solved must stay cached)")
+    return value
+
+
+@dataclass(frozen=True)
+class CacheInfo:
+    """Statistics of the NLP cache (since the process started or :func:`clear_cache`)."""
+
+    entries: int  # NLPs cached now
+    max_entries: int  # the LRU bound
+    hits: int
+    misses: int  # builds
+    evictions: int
+
+
+_CACHE: "OrderedDict[tuple, SegmentNLP]" = OrderedDict()  # least recently used first
+_STATS = {"max_entries": None, "hits": 0, "misses": 0, "evictions": 0}
+
+
+def _max_entries() -> int:
+    if _STATS["max_entries"] is None:
+        _STATS["max_entries"] = _env_cache_size()
+    return _STATS["max_entries"]
+
+
+def _evict(limit: int) -> None:
+    while len(_CACHE) > limit:
+        _CACHE.popitem(last=False)
+        _STATS["evictions"] += 1
+
+
+def set_cache_size(max_entries: int) -> None:
+    """Keep at most ``max_entries`` (>= 1) built NLPs; evicts the least recently used at once."""
+    if isinstance(max_entries, bool) or not isinstance(max_entries, int) or max_entries < 1:
+        raise ConfigError(f"the NLP cache size must be an integer >= 1, got {max_entries!r}")
+    _STATS["max_entries"] = max_entries
+    _evict(max_entries)
+
+
+def cache_info() -> CacheInfo:
+    """Entries, bound, hits, misses (builds) and evictions of the NLP cache."""
+    return CacheInfo(len(_CACHE), _max_entries(), _STATS["hits"], _STATS["misses"], _STATS["evictions"])
 
 
 def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver) -> SegmentNLP:
-    """The NLP for one structure, built on first use and cached (keyed also on the solver)."""
+    """The NLP for one structure, built on first use and cached (keyed also on the solver).
+
+    The cache is an LRU of at most ``cache_info().max_entries`` NLPs (default
+    :data:`DEFAULT_CACHE_SIZE`, or the environment variable ``PARKMIND_NLP_CACHE_SIZE``, or
+    :func:`set_cache_size`): an entry costs about 30 MB at N=40, P=4 and 380 MB at N=300, P=16
+    (docs/planners.md). A solver with a ``wrap(function)`` method (e.g.
+    :class:`parkmind.ocp.signed.BudgetedIpopt`) wraps the built ``nlpsol`` function."""
     key = (N, P, V, transcription.integrator, transcription.substeps, solver.key())
     nlp = _CACHE.get(key)
-    if nlp is None:
-        layout = Layout(N, P, V)
-        problem = _symbolic_problem(layout, transcription.integrator, transcription.substeps)
-        fn = ca.nlpsol(f"segment_N{N}_P{P}_V{V}", solver.plugin, problem, solver.options())
-        nlp = SegmentNLP(layout, fn, transcription.integrator, transcription.substeps)
-        _CACHE[key] = nlp
+    if nlp is not None:
+        _CACHE.move_to_end(key)
+        _STATS["hits"] += 1
+        return nlp
+    layout = Layout(N, P, V)
+    problem = _symbolic_problem(layout, transcription.integrator, transcription.substeps)
+    fn = ca.nlpsol(f"segment_N{N}_P{P}_V{V}", solver.plugin, problem, solver.options())
+    wrap = getattr(solver, "wrap", None)
+    nlp = SegmentNLP(layout, wrap(fn) if wrap is not None else fn, transcription.integrator, transcription.substeps)
+    _STATS["misses"] += 1
+    _CACHE[key] = nlp
+    _evict(_max_entries())
     return nlp
 
 
 def clear_cache() -> None:
-    """Forget every built NLP (frees memory; the next solve rebuilds)."""
+    """Forget every built NLP (frees memory; the next solve rebuilds) and reset the statistics."""
     _CACHE.clear()
-
+    _STATS.update(hits=0, misses=0, evictions=0)

@@ -1,0 +1,52 @@
+"""Benchmark harness: the paper's evaluation protocol (§IV), Table I, reports, scale-out on Ray.
+
+>>> from parkmind.bench import BenchConfig, run_bench, LocalExecutor
+>>> summary = run_bench(BenchConfig(suite="builtin", planners=("hybrid-astar",), simulate=True),
+...                     "/tmp/bench", executor=LocalExecutor(2))          # doctest: +SKIP
+>>> build_outputs("/tmp/bench")      # tables, figures and report.html from the records only  # doctest: +SKIP
+
+Modules: :mod:`~parkmind.bench.suite` (suites -> scenes), :mod:`~parkmind.bench.tasks` (a run,
+its key, :func:`execute`), :mod:`~parkmind.bench.measure` (time and memory of a run),
+:mod:`~parkmind.bench.records` (JSONL records, resume), :mod:`~parkmind.bench.executors`
+(inline, local process pool, Ray), :mod:`~parkmind.bench.tables` (Table I),
+:mod:`~parkmind.bench.report` (report.html), :mod:`~parkmind.bench.sweep` (:func:`run_bench`).
+See docs/bench.md.
+"""
+
+from parkmind.bench.executors import EXECUTORS, Executor, InlineExecutor, LocalExecutor, RayExecutor, make_executor
+from parkmind.bench.records import RECORDS_FILE, RecordFile, RecordWriter, read_records, stable_view
+from parkmind.bench.report import Outputs, build_outputs
+from parkmind.bench.suite import SceneEntry, resolve_suite, scene_hash
+from parkmind.bench.sweep import BenchConfig, BenchSummary, Tally, build_tasks, run_bench
+from parkmind.bench.tables import MethodStats, table1, write_tables
+from parkmind.bench.tasks import DeciderSpec, RunTask, execute
+
+__all__ = [
+    "EXECUTORS",
+    "RECORDS_FILE",
+    "BenchConfig",
+    "BenchSummary",
+    "DeciderSpec",
+    "Executor",
+    "InlineExecutor",
+    "LocalExecutor",
+    "MethodStats",
+    "Outputs",
+    "RayExecutor",
+    "RecordFile",
+    "RecordWriter",
+    "RunTask",
+    "SceneEntry",
+    "Tally",
+    "build_outputs",
+    "build_tasks",
+    "execute",
+    "make_executor",
+    "read_records",
+    "resolve_suite",
+    "run_bench",
+    "scene_hash",
+    "stable_view",
+    "table1",
+    "write_tables",
+]

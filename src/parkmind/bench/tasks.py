@@ -1,0 +1,340 @@
+"""One benchmark run: the task that names it, its stable key, and :func:`execute`, which runs it.
+
+A :class:`RunTask` is everything that determines a run's outcome: scene (id, spec, content
+hash), planner, decider (SE-LLM-OCP only), run index, options (closed loop on/off, attempt limit),
+planning budget and knowledge-base version. :attr:`RunTask.run_key` is a hash of exactly these
+(paths where files are read or written are not part of it), so ``--resume`` recognises a run
+whatever the order or executor, and re-runs it when the scene or a setting changed.
+
+:func:`execute` never raises (except ``KeyboardInterrupt``/``SystemExit``): it loads the scene,
+builds the planner, plans within the budget and, with ``simulate``, executes a *validated*
+trajectory in closed loop with the shared Stanley--PID controller (paper §IV: closed-loop
+success requires successful planning; only validated plans enter execution). Any exception
+becomes a record with ``outcome = "crashed"`` and ``error = {stage, type, message,
+traceback}``, keeping whatever finished before it. The record format is in docs/bench.md.
+
+Planners are the names of :data:`parkmind.planning.PLANNERS` or ``"module:attribute"``, a
+callable importable in the worker processes that returns a :class:`~parkmind.planning.Planner`
+(your own planner benchmarked on the same scenes, validator and controller).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import importlib
+import json
+import os
+import platform
+import socket
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from parkmind import __version__
+from parkmind.bench.measure import MemoryProbe
+from parkmind.errors import ConfigError
+from parkmind.knowledge.base import EMPTY
+
+RECORD_FORMAT = "parkmind-bench-record/1"
+DEFAULT_RUNS = 3  # independent runs per scene of a stochastic decider (paper §IV)
+DEFAULT_ATTEMPTS = 3  # planning attempts per run of SE-LLM-OCP (paper §IV)
+DECIDER_PLANNERS = ("se-llm-ocp",)  # planners that take a decider, attempts and a knowledge base
+
+
+@dataclass(frozen=True)
+class DeciderSpec:
+    """How to build the decider in the worker: ``name`` (geometric, openai, replay), the server
+    ``base_url`` and ``model`` (openai), ``image`` (attach the scene picture) and ``transcript``
+    (replay: one transcript file for every run, or the ``transcripts`` folder of an earlier
+    openai benchmark with one file per run, see :func:`transcript_name`)."""
+
+    name: str = "geometric"
+    base_url: str | None = None
+    model: str | None = None
+    image: bool = True
+    transcript: str | None = None
+
+    @property
+    def deterministic(self) -> bool:
+        """True when one run per scene suffices: the decider class says so, except a replay of a
+        transcript folder (one transcript per run, so as many runs as were recorded)."""
+        if self.name == "replay" and self.transcript is not None and Path(self.transcript).is_dir():
+            return False
+        return bool(getattr(decider_class(self.name), "deterministic", True))
+
+    def identity(self) -> dict:
+        """The fields that decide the outcome (the server URL does not, the model does)."""
+        d = {"name": self.name}
+        if self.name in ("openai", "replay"):
+            d["model"] = self.model
+            d["image"] = self.image
+        if self.name == "replay":
+            d["transcript"] = None if self.transcript is None else os.path.abspath(self.transcript)
+        return d
+
+
+def decider_class(name: str) -> type:
+    """The decider class of a registry name (imported lazily; ConfigError for unknown names)."""
+    if name == "geometric":
+        from parkmind.decision.geometric import GeometricDecider
+
+        return GeometricDecider
+    if name == "openai":
+        from parkmind.decision.llm import OpenAIDecider
+
+        return OpenAIDecider
+    if name == "replay":
+        from parkmind.decision.llm import ReplayDecider
+
+        return ReplayDecider
+    from parkmind.decision.registry import DECIDERS
+
+    raise ConfigError(f"unknown decider {name!r}; choose one of {', '.join(DECIDERS)}")
+
+
+def transcript_name(scene_id: str, run_index: int) -> str:
+    """File name of one run's LLM transcript in ``<out>/transcripts``."""
+    return f"{scene_id}__r{run_index}.jsonl"
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One run (see the module docstring). ``decider`` and ``attempts`` are None for planners
+    without a decider; ``kb_path`` is read in the worker and must have version ``kb_version``;
+    ``transcript_dir`` is where an openai decider writes this run's transcript."""
+
+    scene_id: str
+    scene_spec: str
+    scene_hash: str
+    planner: str
+    run_index: int = 0
+    decider: DeciderSpec | None = None
+    simulate: bool = False
+    attempts: int | None = None
+    budget: float = 60.0
+    kb_version: str = field(default_factory=lambda: EMPTY.version)
+    kb_path: str | None = None
+    transcript_dir: str | None = None
+
+    @property
+    def options(self) -> dict:
+        return {"simulate": self.simulate, "attempts": self.attempts}
+
+    def identity(self) -> dict:
+        """What :attr:`run_key` hashes."""
+        return {
+            "scene_id": self.scene_id,
+            "scene_hash": self.scene_hash,
+            "planner": self.planner,
+            "decider": None if self.decider is None else self.decider.identity(),
+            "run_index": self.run_index,
+            "options": self.options,
+            "budget": float(self.budget),
+            "kb_version": self.kb_version,
+        }
+
+    @property
+    def run_key(self) -> str:
+        """sha256 of :meth:`identity` as canonical JSON, 20 hex digits."""
+        blob = json.dumps(self.identity(), sort_keys=True, separators=(",", ":")).encode("utf-8")
+        return hashlib.sha256(blob).hexdigest()[:20]
+
+    @property
+    def method(self) -> str:
+        """Row label in the tables: the planner, with the decider for SE-LLM-OCP."""
+        if self.decider is None:
+            return self.planner
+        d = self.decider
+        return f"{self.planner}[{d.name}{':' + d.model if d.model else ''}]"
+
+
+# -- building the planner ------------------------------------------------------------------------
+def resolve_plugin(spec: str):
+    """``"module:attribute"`` -> the object (a Planner factory); ConfigError when it is missing."""
+    module_name, _, attr = spec.partition(":")
+    try:
+        obj = importlib.import_module(module_name)
+        for part in attr.split("."):
+            obj = getattr(obj, part)
+    except (ImportError, AttributeError) as exc:
+        raise ConfigError(f"planner {spec!r}: cannot import it ({exc}); give a built-in planner name or "
+                          "'module:attribute' importable in the worker processes") from None
+    if not callable(obj):
+        raise ConfigError(f"planner {spec!r} is not callable; it must return a Planner")
+    return obj
+
+
+def build_planner(task: RunTask):
+    """The planner of ``task`` (decider, attempt limit and knowledge base for SE-LLM-OCP)."""
+    from parkmind.planning import Planner, make_planner
+
+    if ":" in task.planner:
+        planner = resolve_plugin(task.planner)()
+        if not isinstance(planner, Planner):
+            raise ConfigError(f"planner {task.planner!r} returned {type(planner).__name__}, not a parkmind Planner")
+        return planner
+    if task.planner not in DECIDER_PLANNERS:
+        return make_planner(task.planner)
+    from parkmind.decision.online import OnlineOptions
+
+    knowledge = EMPTY
+    if task.kb_path is not None:
+        from parkmind.knowledge.store import load_knowledge
+
+        knowledge = load_knowledge(task.kb_path)
+    if knowledge.version != task.kb_version:
+        raise ConfigError(f"knowledge base {task.kb_path or '(empty)'} has version {knowledge.version}, but this "
+                          f"benchmark fixed {task.kb_version}; the knowledge base changed during the benchmark")
+    spec = task.decider or DeciderSpec()
+    options = OnlineOptions(max_attempts=task.attempts or DEFAULT_ATTEMPTS)
+    if spec.name == "geometric":  # by name: the planner caps the geometric search by the budget
+        return make_planner(task.planner, decider="geometric", options=options, knowledge=knowledge)
+    from parkmind.decision.registry import make_decider
+
+    record = transcript = None
+    if spec.name == "openai" and task.transcript_dir is not None:
+        record = Path(task.transcript_dir) / transcript_name(task.scene_id, task.run_index)
+        record.parent.mkdir(parents=True, exist_ok=True)
+        record.unlink(missing_ok=True)  # a run interrupted earlier left a partial transcript
+    if spec.name == "replay" and spec.transcript is not None:
+        transcript = Path(spec.transcript)
+        if transcript.is_dir():
+            transcript = transcript / transcript_name(task.scene_id, task.run_index)
+    decider = make_decider(spec.name, base_url=spec.base_url, model=spec.model, image=spec.image,
+                           record=record, transcript=transcript)
+    return make_planner(task.planner, decider=decider, options=options, knowledge=knowledge)
+
+
+# -- the record ----------------------------------------------------------------------------------
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds")
+
+
+def json_ready(value: Any) -> Any:
+    """Strict-JSON form: numpy scalars/arrays to Python, NaN/inf to None, tuples to lists."""
+    import math
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return json_ready(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def _scene_stats(scene) -> dict:
+    return {
+        "name": scene.name,
+        "family": scene.family,
+        "obstacles": len(scene.obstacles),
+        "workspace_area": float(scene.workspace.area),  # [m^2]
+        "free_area": float(scene.free_space.area),  # [m^2]
+        "start_goal_distance": float(((scene.start.x - scene.goal.x) ** 2 + (scene.start.y - scene.goal.y) ** 2) ** 0.5),
+    }
+
+
+def _planning(result) -> dict:
+    diag = dict(result.diagnostics)
+    return {
+        "success": bool(result.success),
+        "status": result.status,
+        "message": result.message,
+        "metrics": None if result.metrics is None else result.metrics.to_dict(),
+        "attempts": len(result.attempts),
+        "attempt_status": list(diag.get("attempt_status", [])),
+        "knowledge_version": result.extra.get("knowledge_version"),
+        "decider": result.decider,
+        "timing": dict(result.timing),
+        "diagnostics": diag,
+    }
+
+
+def _execution(scene, sim) -> dict:
+    d = sim.summary()
+    d["collided"] = bool(sim.collided)
+    d["collision"] = None if sim.collision is None else sim.collision.to_dict(scene.origin)
+    return d
+
+
+def new_record(task: RunTask) -> dict:
+    """The record skeleton of ``task`` before it runs (every field, empty results)."""
+    return {
+        "format": RECORD_FORMAT,
+        "run_key": task.run_key,
+        "method": task.method,
+        "scene_id": task.scene_id,
+        "scene": {"spec": task.scene_spec, "hash": task.scene_hash},
+        "planner": task.planner,
+        "decider": None if task.decider is None else asdict(task.decider),
+        "run_index": task.run_index,
+        "options": task.options,
+        "budget": float(task.budget),
+        "knowledge_version": task.kb_version,
+        "outcome": "crashed",
+        "planning": None,
+        "execution": None,
+        "trajectory": None,
+        "anchors": None,
+        "error": None,
+        "cost": None,
+        "host": None,
+        "started_at": None,
+        "finished_at": None,
+        "parkmind_version": __version__,
+    }
+
+
+def execute(task: RunTask, *, executor: str = "inline") -> dict:
+    """Run ``task`` and return its record (never raises for errors of the run itself)."""
+    from parkmind.bench.suite import scene_hash
+
+    probe = MemoryProbe.start()
+    rec = new_record(task)
+    rec["started_at"] = _now()
+    stage = "load"
+    try:
+        from parkmind.io import load_scene
+
+        scene = load_scene(task.scene_spec)
+        rec["scene"].update(_scene_stats(scene))
+        if scene_hash(scene) != task.scene_hash:
+            raise ConfigError(f"scene {task.scene_spec} changed since the suite was read (hash {scene_hash(scene)}, "
+                              f"expected {task.scene_hash}); start the benchmark again")
+        stage = "setup"
+        planner = build_planner(task)
+        stage = "plan"
+        result = planner.plan(scene, budget=task.budget)
+        rec["planning"] = _planning(result)
+        if result.trajectory is not None:
+            rec["trajectory"] = result.trajectory.to_dict(scene.origin)
+        if result.plan is not None:
+            rec["anchors"] = [scene.to_world(g.anchor).as_list() for g in result.grounded]
+        rec["outcome"] = "validated" if result.success else "failed"
+        stage = "execute"
+        if task.simulate and result.success and result.trajectory is not None and len(result.trajectory) >= 2:
+            from parkmind.control import ControllerParams, Disturbances, simulate
+
+            sim = simulate(scene, result.trajectory, ControllerParams(), Disturbances(), plan_validated=True)
+            rec["execution"] = _execution(scene, sim)
+    except Exception as exc:  # noqa: BLE001 - every failure of a run is data, not a reason to stop the sweep
+        rec["outcome"] = "crashed"
+        rec["error"] = {"stage": stage, "type": type(exc).__name__, "message": str(exc),
+                        "traceback": traceback.format_exc()}
+    rec["cost"] = probe.stop()
+    if rec["planning"] is not None:
+        rec["cost"]["planning_time"] = rec["planning"]["timing"].get("total")
+    rec["host"] = {"hostname": socket.gethostname(), "pid": os.getpid(), "executor": executor,
+                   "python": platform.python_version()}
+    rec["finished_at"] = _now()
+    return json_ready(rec)
