@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -12,6 +14,7 @@ from parkmind.ocp.sequential import PlanOptions, solve_plan
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene import Pose
 from parkmind.scene.builtin import builtin_scene
+from parkmind.trajectory import Trajectory
 from parkmind.validation import validate
 
 SCENE = builtin_scene("bay-reverse-01")
@@ -71,3 +74,56 @@ def test_without_soft_constraints_intermediate_endpoints_are_hard():
     if res.segments[0].success:
         tr = res.segments[0].trajectory
         assert abs(tr.x[-1] - 6.0) < 2e-3 and abs(tr.y[-1] - 3.5) < 2e-3
+
+
+class _FakeSegments:
+    """Stands in for ``solve_segment``: segment 1 only solves from an end of segment 0 within
+    1 cm of its anchor; segment 0 ends ``offset`` m off its anchor unless its region is tight."""
+
+    def __init__(self, offset: float):
+        self.offset, self.calls = offset, []
+
+    def __call__(self, scene, x_init, seg, options, *, transcription, solver):
+        from parkmind.ocp import sequential
+
+        self.calls.append((seg.index, seg.radius))
+        end = np.array([seg.anchor.x, seg.anchor.y, seg.anchor.theta, 0.0, 0.0])
+        if seg.index == 0 and seg.radius > sequential.TIGHT_RADIUS:
+            end[0] += self.offset
+        ok = seg.index == 0 or math.hypot(x_init[0] - self.anchor0.x, x_init[1] - self.anchor0.y) < 0.01
+        traj = Trajectory(t=np.array([0.0, 1.0]), x=np.array([x_init[0], end[0]]), y=np.array([x_init[1], end[1]]),
+                          theta=np.array([x_init[2], end[2]]), v=np.zeros(2), delta=np.zeros(2), a=np.zeros(2),
+                          steer_rate=np.zeros(2), segment=np.full(2, seg.index))
+        return SimpleNamespace(success=ok, status="solved" if ok else "solver_failed", final_state=end,
+                               solve_time=0.01, trajectory=traj, segment=seg.index)
+
+
+def _two_segment(monkeypatch, offset):
+    from parkmind.ocp import sequential
+
+    scene = builtin_scene("bay-reverse-01")
+    plan = ManeuverPlan((PlanSegment(Pose(0.0, 3.0, 0.0), "forward", "stage"), PlanSegment(scene.goal, "reverse", "in")))
+    fake = _FakeSegments(offset)
+    fake.anchor0 = plan.segments[0].anchor
+    monkeypatch.setattr(sequential, "solve_segment", fake)
+    monkeypatch.setattr(sequential, "validate", lambda *a, **k: SimpleNamespace(ok=True))
+    monkeypatch.setattr(sequential, "compute_metrics", lambda *a, **k: None)
+    return scene, plan, fake
+
+
+def test_backtracking_tightens_the_previous_segment_when_the_next_fails(monkeypatch):
+    scene, plan, fake = _two_segment(monkeypatch, offset=0.2)
+    res = solve_plan(scene, plan)
+    assert res.success and res.backtracked == (0,)
+    assert [c[0] for c in fake.calls] == [0, 1, 0, 1]  # solve 0, fail 1, tighten 0, retry 1
+    assert res.grounded[0].radius <= 0.005 + 1e-12 and res.grounded[0].heading_tol <= 0.005 + 1e-12
+    assert res.grounded[1].is_final and not res.grounded[0].is_final
+
+
+def test_no_backtracking_when_switched_off_or_already_on_the_anchor(monkeypatch):
+    scene, plan, fake = _two_segment(monkeypatch, offset=0.2)
+    res = solve_plan(scene, plan, PlanOptions(backtrack=False))
+    assert not res.success and res.failed_segment == 1 and res.backtracked == ()
+    scene, plan, fake = _two_segment(monkeypatch, offset=0.0)  # on the anchor: segment 1 solves at once
+    res = solve_plan(scene, plan)
+    assert res.success and res.backtracked == () and len(fake.calls) == 2

@@ -78,7 +78,7 @@ class SegmentOptions:
     time_bounds: tuple[float, float] = (0.3, 4.0)  # T in [lo, hi] x T_guess
     min_dt: float = 0.02  # [s] lower bound on T / N
     max_tries: int = 3  # solver calls per segment (retry rule, see docs)
-    time_budget: float = 3.0  # [s] no new try once the tries' solver time reaches this
+    time_budget: float = 60.0  # [s] safety net: no new try once the tries' solver time reaches this (iterations bind first)
     retry_n_factor: float = 1.5  # "longer horizon" retry: N and T_hi scaled by this
     weights: CostWeights = field(default_factory=CostWeights)
     slack_tol: float = 1.0e-3  # [m] knot clearance may fall short of the margin by this
