@@ -10,7 +10,8 @@ process (so the NLP structures are built on first use and cached afterwards, as 
 long-lived process; build times are part of the planning time; the cache is cleared when the
 process exceeds ``--max-rss-gb``). One JSONL record per run:
 planner, scene, family, success, status, message, metrics, timing, diagnostics (without long
-summaries), peak RSS. The table per planner: planning success on the built-in suite and on TPCAP,
+summaries), peak and current RSS, the 1-minute load average and the NLP cache statistics. The
+table per planner: planning success on the built-in suite and on TPCAP,
 then over validated runs the mean gear shifts, mean |kappa|, mean of the per-trajectory max
 |dkappa/ds|, mean terminal position / heading error (n/a for Hybrid A*), and the median / p95
 planning time over all runs. The decider of se-llm-ocp is the embedded geometric one.
@@ -21,15 +22,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import platform
 import resource
 import statistics
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from parkmind.io import load_scene
 from parkmind.io.results import _clean
-from parkmind.ocp.transcription import clear_cache
+from parkmind.ocp.transcription import cache_info, clear_cache
 from parkmind.planning import PLANNERS, make_planner
 from parkmind.scene.builtin import builtin_names, family_of
 
@@ -62,7 +66,21 @@ def record(name: str, family: str, scene, res) -> dict:
                                            for k, v in m.to_dict().items()},
         "timing": res.timing, "diagnostics": _short(res.diagnostics), "attempts": len(res.attempts),
         "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "rss_gb": current_rss_gb(), "load1": os.getloadavg()[0], "nlp_cache": asdict(cache_info()),
     })
+
+
+def machine() -> str:
+    """CPU model, core count, Python: where the numbers come from."""
+    model = platform.processor() or "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
 
 
 def current_rss_gb() -> float:
@@ -112,7 +130,13 @@ def table(records: list[dict]) -> str:
     for r in records:
         statuses.setdefault(r["planner"], {}).setdefault(r["status"], 0)
         statuses[r["planner"]][r["status"]] += 1
+    loads = [r["load1"] for r in records if "load1" in r]
+    over = [r["timing"]["total"] - r["timing"]["budget"] for r in records]
     lines.append("")
+    if loads:
+        lines.append(f"Load average (1 min) during the runs: median {statistics.median(loads):.2f}, "
+                     f"max {max(loads):.2f}.")
+    lines.append(f"Largest overrun of the budget: {max(over):+.2f} s.")
     lines.append("Statuses: " + "; ".join(f"{p}: " + ", ".join(f"{k} {v}" for k, v in sorted(s.items()))
                                          for p, s in statuses.items()))
     return "\n".join(lines)
@@ -153,6 +177,7 @@ def main(argv=None) -> int:
         done = {(r["planner"], r["scene"]) for r in read_records([out])}
     records = read_records([out]) if args.resume and out.exists() else []
     t_all = time.perf_counter()
+    print(f"machine: {machine()}; load average {os.getloadavg()}", flush=True)
     with out.open("a" if args.resume else "w", encoding="utf-8") as fh:
         for name in planners:
             planner = make_planner(name)
@@ -169,7 +194,8 @@ def main(argv=None) -> int:
                       f"{res.message[:90]}", flush=True)
                 if current_rss_gb() > args.max_rss_gb:
                     clear_cache()
-    print(f"\nall runs: {time.perf_counter() - t_all:.0f} s; budget {args.budget} s per run; records in {out}\n")
+    print(f"\nall runs: {time.perf_counter() - t_all:.0f} s; budget {args.budget} s per run; records in {out}; "
+          f"NLP cache {cache_info()}\n")
     print(table([r for r in records if r["planner"] in planners]))
     return 0
 

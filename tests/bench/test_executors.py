@@ -1,3 +1,4 @@
+import os
 import sys
 
 import pytest
@@ -36,6 +37,8 @@ def test_local_pool_matches_inline(small_suite, tmp_path, inline_records):
 
 
 def test_ray_matches_local(small_suite, tmp_path, inline_records):
+    if os.environ.get("PARKMIND_REQUIRE_RAY"):  # CI: the ray extra must be installed, never skip
+        import ray  # noqa: F401
     pytest.importorskip("ray")
     ray_records = _sweep(small_suite, tmp_path, RayExecutor(num_cpus=2))
     _assert_identical(inline_records, ray_records)

@@ -2,7 +2,17 @@ import json
 
 import pytest
 
-from parkmind.bench import BenchConfig, DeciderSpec, InlineExecutor, LocalExecutor, build_tasks, read_records, resolve_suite, run_bench, stable_view
+from parkmind.bench import (
+    BenchConfig,
+    DeciderSpec,
+    InlineExecutor,
+    LocalExecutor,
+    build_tasks,
+    read_records,
+    resolve_suite,
+    run_bench,
+    stable_view,
+)
 from parkmind.bench.records import RECORDS_FILE
 from parkmind.errors import ConfigError
 

@@ -44,8 +44,8 @@ CASES = {
         "l-corridor": ("l-corridor-04", FAIL), "clutter": ("clutter-02", OK),
     },
     "smc-ocp": {
-        "bay-reverse": ("bay-reverse-01", OK), "parallel": ("parallel-01", FAIL), "angled": ("angled-01", OK),
-        "garage": ("garage-01", OK), "dead-end": ("dead-end-05", OK), "aisle-exit": ("aisle-exit-01", FAIL),
+        "bay-reverse": ("bay-reverse-01", OK), "parallel": ("parallel-02", FAIL), "angled": ("angled-01", OK),
+        "garage": ("garage-01", OK), "dead-end": ("dead-end-05", OK), "aisle-exit": ("aisle-exit-04", FAIL),
         "l-corridor": ("l-corridor-04", OK), "clutter": ("clutter-04", OK),
     },
 }

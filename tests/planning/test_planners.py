@@ -89,7 +89,9 @@ def test_smc_ocp_uses_four_anchors_per_gear(easy_results):
     ha = res.raw["search"]
     assert len(res.plan) == len(ANCHOR_FRACTIONS) * (ha.gear_changes + 1)
     assert res.plan.segments[-1].anchor == EASY.goal
-    assert res.to_dict(EASY)["plan"] is not None and len(res.segments) == len(res.plan)
+    d = res.to_dict(EASY)
+    assert d["plan"] is not None and len(res.segments) == len(res.plan)
+    assert d["backtracked"] == res.raw["plan"].to_dict(EASY)["backtracked"] == res.diagnostics["backtracked"]
 
 
 @pytest.mark.parametrize("name", PLANNERS)

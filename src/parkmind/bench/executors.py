@@ -126,13 +126,16 @@ class LocalExecutor(Executor):
 
     @staticmethod
     def _stop(pool) -> None:
+        """Terminate the workers (our own processes: no record of a run cut off in flight), then
+        shut the pool down. Killing first makes the pool's manager thread take its "broken pool"
+        path, which cleans up and exits; shutting down first races with it on Python 3.11."""
         processes = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:  # our own workers: no record of a run cut off in flight
+        for p in processes:
             if p.is_alive():
                 p.terminate()
         for p in processes:
             p.join(timeout=5)
+        pool.shutdown(wait=True, cancel_futures=True)
 
     def run(self, tasks: Sequence[RunTask]) -> Iterator[dict]:
         import multiprocessing

@@ -183,7 +183,12 @@ def _prepare_folder(out: Path, config: BenchConfig, entries: list[SceneEntry], k
 
     existing = read_records(out / RECORDS_FILE)
     manifest_path = out / MANIFEST_FILE
-    manifest = json.loads(manifest_path.read_text(encoding="utf-8")) if manifest_path.exists() else None
+    manifest = None
+    if manifest_path.exists():
+        try:
+            manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+        except ValueError as exc:
+            raise ConfigError(f"{manifest_path}: not a benchmark manifest ({exc}); restore it or choose another --out") from None
     identity = config.identity(entries, kb_version)
     if existing.records and not resume:
         raise ConfigError(f"{out} already holds {len(existing.records)} benchmark records; pass --resume to finish "

@@ -24,6 +24,7 @@ import datetime as _dt
 import hashlib
 import importlib
 import json
+import math
 import os
 import platform
 import socket
@@ -31,6 +32,8 @@ import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from parkmind import __version__
 from parkmind.bench.measure import MemoryProbe
@@ -214,10 +217,6 @@ def _now() -> str:
 
 def json_ready(value: Any) -> Any:
     """Strict-JSON form: numpy scalars/arrays to Python, NaN/inf to None, tuples to lists."""
-    import math
-
-    import numpy as np
-
     if isinstance(value, dict):
         return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

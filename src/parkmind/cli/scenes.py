@@ -18,6 +18,7 @@ import typer
 from parkmind.geometry import clearance_radius, signed_clearance
 from parkmind.io import load_scene, scene_to_dict, write_scene_json
 from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
+from parkmind.scene.certify import GENEROUS_BUDGET
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 
@@ -210,3 +211,73 @@ def export_scenes(
     for name in names:
         write_scene_json(builtin_scene(name), directory / f"{name}.json")
     typer.echo(f"wrote {len(names)} scenes to {directory}")
+
+
+@scenes_app.command("certify")
+def certify_scenes(
+    names: Optional[list[str]] = typer.Argument(
+        None, metavar="[NAMES...]", help="Built-in scene names (default: all of them)."
+    ),
+    out: Optional[Path] = typer.Option(
+        None, "--out", help="Certificate folder (default: the package's parkmind/scene/builtin/certificates)."
+    ),
+    budget: float = typer.Option(
+        GENEROUS_BUDGET, "--budget", min=1.0, help="Budget [s] of each generous tier (the ha-default tier keeps 60 s)."
+    ),
+    force: bool = typer.Option(False, "--force", help="Recertify even scenes whose certificate is still valid."),
+    check: bool = typer.Option(
+        False, "--check", help="Only check the existing certificates (no planning); exit 1 if any is missing or stale."
+    ),
+) -> None:
+    """Prove built-in scenes feasible: plan each with a ladder of planners (default Hybrid A*,
+    finer Hybrid A*, HA*+OCP), cheapest first, and keep the validated reference trajectory as
+    DIR/<name>.json. Still-valid certificates are kept unless --force. Exit 1 if a scene stays
+    uncertified. See docs/builtin-suite.md."""
+    from parkmind.scene.certify import (
+        certificate_path,
+        certify_scene,
+        check_certificate,
+        load_certificate,
+        write_certificate,
+    )
+
+    wanted = names or builtin_names()
+    unknown = [n for n in wanted if n not in builtin_names()]
+    if unknown:
+        raise typer.BadParameter(f"not built-in scene(s): {', '.join(unknown)}; see `parkmind scenes list`")
+    failed, default_failed, total = [], [], 0
+    for name in wanted:
+        scene = builtin_scene(name)
+        cert, state = None, "missing"
+        if certificate_path(name, out).is_file():
+            cert = load_certificate(name, out)
+            verdict = check_certificate(scene, cert)
+            state = "valid" if verdict.ok else "stale: " + "; ".join(verdict.problems)
+        if check or (state == "valid" and not force):
+            if state != "valid":
+                failed.append(name)
+                typer.echo(f"{name:16s} {state}")
+                continue
+        else:
+            result = certify_scene(scene, budget=budget)
+            if not result.success:
+                failed.append(name)
+                tried = ", ".join(f"{a['tier']} {a['status']}" for a in result.attempts)
+                typer.echo(f"{name:16s} NOT CERTIFIED ({tried})")
+                continue
+            cert, state = result.certificate, "certified"
+            write_certificate(cert, out)
+        size = certificate_path(name, out).stat().st_size
+        total += size
+        default = next((a for a in cert["attempts"] if a["tier"] == "ha-default"), None)
+        if default is not None and not default["success"]:
+            default_failed.append(name)
+        ha = "-" if default is None else ("solved" if default["success"] else default["status"])
+        typer.echo(f"{name:16s} {state:9s} tier {cert['tier']:11s} default HA* {ha:16s} "
+                   f"{cert['metrics']['gear_shifts']:>2} gear shifts  {size / 1024:5.1f} kB")
+    typer.echo(f"{len(wanted) - len(failed)}/{len(wanted)} certified, {total / 1024:.0f} kB in "
+               f"{certificate_path('x', out).parent}; default Hybrid A* fails on {len(default_failed)}: "
+               f"{', '.join(default_failed) or 'none'}")
+    if failed:
+        typer.echo(f"uncertified or stale: {', '.join(failed)}", err=True)
+        raise typer.Exit(1)

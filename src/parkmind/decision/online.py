@@ -99,7 +99,7 @@ class OnlineResult:
             d = self.final.to_dict(scene)
         else:
             d = {"scene": scene.name, "plan": None, "grounding": None, "trajectory": None, "validation": None,
-                 "metrics": None, "segments": [], "failed_segment": None}
+                 "metrics": None, "segments": [], "failed_segment": None, "backtracked": []}
         d.update({
             "success": self.success,
             "status": self.status if not self.success else "validated",

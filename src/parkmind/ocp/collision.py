@@ -295,12 +295,10 @@ def excursion_bound(vehicle, X, U, dt: float) -> np.ndarray:
     below ``d_safe - slack_tol``."""
     X, U = np.asarray(X, dtype=float), np.asarray(U, dtype=float)
     L = vehicle.wheelbase
-    v0, v1 = X[:-1, 3], X[1:, 3]
-    a = U[:, 0]
+    v0, v1 = X[:-1, 3], X[1:, 3]  # v is linear in time on the interval
     flip = v0 * v1 < 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l_flip = np.where(np.abs(a) > 0.0, (v0**2 + v1**2) / (2.0 * np.abs(a)), 0.0)
-    l_ref = np.where(flip, l_flip, 0.5 * dt * (np.abs(v0) + np.abs(v1)))
+    speed = np.maximum(np.abs(v0) + np.abs(v1), 1e-300)
+    l_ref = np.where(flip, 0.5 * dt * (v0**2 + v1**2) / speed, 0.5 * dt * (np.abs(v0) + np.abs(v1)))
     k0, k1 = np.tan(X[:-1, 4]) / L, np.tan(X[1:, 4]) / L
     k_abs = np.maximum(np.abs(k0), np.abs(k1))
     q = body_corners(vehicle)  # (4, 2)

@@ -205,6 +205,7 @@ class DeadlineGuard:
         pid = os.fork()
         if pid == 0:  # child: solve, send, exit without running any of the parent's exit handlers
             try:
+                _die_with_parent()
                 os.close(read_fd)
                 _PROGRESS[:] = [progress]
                 try:
@@ -240,6 +241,16 @@ class DeadlineGuard:
         return {k: ca.DM(v) for k, v in out.items()}  # the types CasADi returns
 
 
+def _die_with_parent() -> None:
+    """Linux: SIGKILL this (child) process when its parent dies (``prctl(PR_SET_PDEATHSIG)``)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # elsewhere a child outliving its parent still stops at the deadline (iteration callback)
+
+
 def _read_until(fd: int, limit: float) -> bytes | None:
     """Everything the child writes to ``fd``; ``None`` if it has sent nothing by ``limit``
     (a ``time.perf_counter()`` value). Once data flows the rest is read without a limit."""
@@ -266,7 +277,8 @@ class SignedOptions:
     base: SegmentOptions = field(default_factory=SegmentOptions)
     n_min: int = 40  # intervals, lower clamp
     n_max: int = 300  # intervals, upper clamp (the step bound is relaxed beyond it, see docs)
-    max_tries: int = 2  # solver calls: the first, and a re-solve with pieces the iterate came near
+    max_tries: int = 2  # solver calls: the first, and a re-solve with pieces the iterate came near (only with
+    # at least the first try's wall time left before the solver deadline)
     cusp_speed_tol: float = CUSP_SPEED_TOL  # [m/s]
 
     def __post_init__(self) -> None:
@@ -602,9 +614,12 @@ def solve_signed(
     start = _Start(0, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], base), False,
                    f"{label}, {length:.1f} m, N={N}", max_step)
     tries = []
-    while start is not None and len(tries) < options.max_tries and deadline_remaining() > 0.0:
+    needed = 0.0  # [s] a re-solve starts only with at least the first try's wall time left
+    while start is not None and len(tries) < options.max_tries and deadline_remaining() > needed:
+        t_try = time.perf_counter()
         att = _solve(scene, x, target, cand, start, theta_goal, base, transcription, solver)
         tries.append(att)
+        needed = max(needed, time.perf_counter() - t_try)
         if att.status != "collision":  # solved, or a failure a re-solve from the iterate cannot fix
             break
         near = _selection(scene, att.sol["X"][:, :3], base)

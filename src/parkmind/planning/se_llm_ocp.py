@@ -89,6 +89,7 @@ def result_from_online(name: str, scene: Scene, online: OnlineResult, budget: Bu
         segments=() if final is None else final.segments,
         decider=online.decider,
         extra={"failed_segment": None if final is None else final.failed_segment,
+               "backtracked": [] if final is None else list(final.backtracked),
                "knowledge_version": online.knowledge_version},
         raw=online,
     )

@@ -294,9 +294,20 @@ def _beam(frontier: list[Candidate], count: int, rank=None) -> list[Candidate]:
                 chosen.append(i)
 
     third = max(1, count // 3)
-    if rank is not None:
-        score = np.asarray(rank(poses), dtype=float)
-        take(np.lexsort((ids, np.round(score, 3))), third)
+    if rank is not None:  # one score per pose, or one row of scores per ranking (taken in turn)
+        scores = np.atleast_2d(np.asarray(rank(poses), dtype=float))
+        orders = [iter(np.lexsort((ids, np.round(row, 3)))) for row in scores]
+        while len(chosen) < min(third, len(frontier)) and orders:
+            for it in list(orders):
+                before = len(chosen)
+                for i in it:
+                    take([i], len(chosen) + 1)
+                    if len(chosen) > before:
+                        break
+                else:
+                    orders.remove(it)
+                if len(chosen) >= third:
+                    break
     take(np.lexsort((ids, -np.round([c.openness for c in frontier], 3))), min(count, len(chosen) + third))
     while len(chosen) < min(count, len(frontier)):
         dist = np.array([min((_pose_distance(poses[i], poses[j]) for j in chosen), default=np.inf) for i in ids])

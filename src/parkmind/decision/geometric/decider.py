@@ -25,6 +25,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from parkmind.search.reeds_shepp import reeds_shepp_length
+
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
@@ -96,8 +98,16 @@ class GeometricDecider(Decider):
         # free-space distance if that is larger
         def towards(end: np.ndarray, field: GoalDistance):
             def rank(poses: np.ndarray) -> np.ndarray:
-                one_gear = np.minimum(dubins.shortest(end[None], poses, r_min)[0], dubins.shortest(poses, end[None], r_min)[0])
-                return np.maximum(one_gear, field.distance(poses[:, :2]))
+                walls = field.distance(poses[:, :2])
+                rows = []
+                if o.tree_rank in ("both", "dubins"):
+                    one_gear = np.minimum(dubins.shortest(end[None], poses, r_min)[0],
+                                          dubins.shortest(poses, end[None], r_min)[0])
+                    rows.append(np.maximum(one_gear, walls))
+                if o.tree_rank in ("both", "reeds_shepp"):
+                    multi_gear = np.array([reeds_shepp_length(p, end, r_min) for p in poses])
+                    rows.append(np.maximum(multi_gear, walls))
+                return np.array(rows)
             return rank
 
         to_start = towards(scene.start.as_array(), from_start)

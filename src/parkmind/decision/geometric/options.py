@@ -14,6 +14,9 @@ from typing import Any, Mapping
 from parkmind.errors import ConfigError
 
 
+TREE_RANKS = ("both", "reeds_shepp", "dubins")
+
+
 @dataclass(frozen=True)
 class GeometricOptions:
     """Constants of the geometric decider. Construct with keywords or :meth:`from_mapping`."""
@@ -38,6 +41,7 @@ class GeometricOptions:
     swing_step: float = 0.08  # [m] sampling of back-and-forth moves
     swing_beam: int = 10  # nodes expanded per level of the back-and-forth trees
     start_depth: int = 4  # levels of the start-side tree (rollouts + back-and-forth)
+    tree_rank: str = "dubins"  # beam ranking towards the other end: "dubins" (single gear), "reeds_shepp" or "both"
     open_spacing: float = 1.5  # [m] grid of open-area (reorientation) positions
     open_headings: int = 12  # [-] headings per open-area position
     open_max: int = 120  # [-] open-area poses kept (best clearance first, spread out)
@@ -85,6 +89,10 @@ class GeometricOptions:
             if f.type in ("bool", bool):
                 if not isinstance(value, bool):
                     raise ConfigError(f"GeometricOptions.{f.name} must be true or false, got {value!r}")
+                continue
+            if f.type in ("str", str):
+                if value not in TREE_RANKS:
+                    raise ConfigError(f"GeometricOptions.{f.name} must be one of {TREE_RANKS}, got {value!r}")
                 continue
             if isinstance(value, tuple):
                 if not value or not all(_is_number(v) and v >= 0.0 for v in value):

@@ -52,11 +52,11 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
         "bay-reverse",
         {"aisle_width": 5.0, "bay_width": 2.45, "neighbour_offset": 0.20, "start_x": 0.0},
     ),
-    # parallel: slot 6.25-6.50 m (1.39-1.44 x 4.50 m), street 5.0-6.5 m
+    # parallel: slot 5.80-6.50 m (1.29-1.44 x 4.50 m), street 5.0-6.5 m; 03 and 04 are beyond default HA*
     "parallel-01": ("parallel", {"slot_length": 6.50, "street_width": 6.5}),
     "parallel-02": ("parallel", {"slot_length": 6.40, "street_width": 6.0}),
-    "parallel-03": ("parallel", {"slot_length": 6.30, "street_width": 5.5}),
-    "parallel-04": ("parallel", {"slot_length": 6.25, "street_width": 6.0}),
+    "parallel-03": ("parallel", {"slot_length": 6.00, "street_width": 5.5}),
+    "parallel-04": ("parallel", {"slot_length": 5.80, "street_width": 5.5}),
     "parallel-05": ("parallel", {"slot_length": 6.30, "street_width": 5.0}),
     # angled: 45-75 degrees, aisle 5.0-5.5 m, bay 2.5-2.75 m, two backed in
     "angled-01": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.0, "bay_width": 2.50}),
@@ -64,16 +64,16 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     "angled-03": ("angled", {"bay_angle": 75 * _DEG, "aisle_width": 5.0, "bay_width": 2.75}),
     "angled-04": ("angled", {"bay_angle": 75 * _DEG, "aisle_width": 5.5, "bay_width": 2.60, "back_in": 1.0}),
     "angled-05": ("angled", {"bay_angle": 45 * _DEG, "aisle_width": 5.0, "bay_width": 2.50, "back_in": 1.0}),
-    # garage: street 5.0-6.5 m, door 2.5-2.75 m, driveway 0-3 m
+    # garage: street 5.0-6.5 m, door 2.25-2.75 m, driveway 0-3 m; 04 (door on the street) is beyond default HA*
     "garage-01": ("garage", {"street_width": 6.5, "door_width": 2.75, "driveway_length": 3.0}),
     "garage-02": ("garage", {"street_width": 6.0, "door_width": 2.60, "driveway_length": 2.0}),
     "garage-03": ("garage", {"street_width": 5.5, "door_width": 2.60, "driveway_length": 1.0}),
-    "garage-04": ("garage", {"street_width": 5.0, "door_width": 2.75, "driveway_length": 0.5}),
+    "garage-04": ("garage", {"street_width": 5.0, "door_width": 2.25, "driveway_length": 0.0}),
     "garage-05": ("garage", {"street_width": 6.0, "door_width": 2.60, "driveway_length": 3.0, "back_in": 1.0}),
-    # dead-end: corridor 4.8-5.5 m, driveway recess 2.8-3.4 m wide, 2.0-5.0 m deep
+    # dead-end: corridor 4.6-5.5 m, driveway recess 2.8-3.4 m wide, 2.0-5.0 m deep; 03 is beyond default HA*
     "dead-end-01": ("dead-end", {"corridor_width": 5.5, "pocket_width": 3.4}),
     "dead-end-02": ("dead-end", {"corridor_width": 5.0, "pocket_width": 3.2}),
-    "dead-end-03": ("dead-end", {"corridor_width": 4.8, "pocket_width": 3.0, "pocket_offset": 5.5}),
+    "dead-end-03": ("dead-end", {"corridor_width": 4.6, "pocket_width": 3.0, "pocket_offset": 5.5}),
     "dead-end-04": (
         "dead-end",
         {"corridor_width": 5.0, "pocket_width": 2.8, "pocket_depth": 4.8, "pocket_offset": 4.5},
@@ -85,7 +85,8 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
     "aisle-exit-03": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.60, "gap_width": 3.0, "lane_length": 5.5}),
     "aisle-exit-04": ("aisle-exit", {"aisle_width": 5.0, "lane_width": 2.70, "gap_width": 2.8, "mouth_chamfer": 2.5}),
     "aisle-exit-05": ("aisle-exit", {"aisle_width": 5.5, "lane_width": 2.50, "gap_width": 2.6, "foot_length": 3.0}),
-    # l-corridor: approach 4.0-5.5 m, bay aisle 5.0-5.5 m, bay 2.6-2.75 m, 3.0-4.0 m to pull past
+    # l-corridor: approach 4.0-5.5 m, bay aisle 5.0-5.5 m, bay 2.4-2.75 m, 3.0-4.0 m to pull past;
+    # 05 is beyond default HA*
     "l-corridor-01": ("l-corridor", {"corridor_width": 5.5, "bay_width": 2.75, "end_margin": 4.0}),
     "l-corridor-02": ("l-corridor", {"corridor_width": 5.0, "bay_width": 2.60}),
     "l-corridor-03": ("l-corridor", {"corridor_width": 4.5, "aisle_width": 5.0, "bay_width": 2.60, "pillar": 0.6}),
@@ -93,7 +94,7 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
         "l-corridor",
         {"corridor_width": 5.0, "bay_width": 2.70, "end_margin": 3.0, "back_in": 0.0},
     ),
-    "l-corridor-05": ("l-corridor", {"corridor_width": 4.0, "aisle_width": 5.0, "bay_width": 2.75, "end_margin": 3.0}),
+    "l-corridor-05": ("l-corridor", {"corridor_width": 4.0, "aisle_width": 5.0, "bay_width": 2.40, "end_margin": 3.0}),
     # clutter: clearance 0.15-0.40 m around a seeded reference maneuver (bay, exit, k-turn)
     "clutter-01": ("clutter", {"seed": 1, "clearance": 0.40}),
     "clutter-02": ("clutter", {"seed": 5, "clearance": 0.30}),
