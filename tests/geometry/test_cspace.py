@@ -152,9 +152,11 @@ def test_clearance_radius_equals_clipped_clearance():
 
 
 # -- rho against brute force (hypothesis) -----------------------------------------------------------
-def brute_rho(scene, pose, cap, n_dir=240, n_step=50, n_bisect=30):
+def brute_rho(scene, pose, cap, n_dir=240, n_step=50, n_bisect=30, refine=8, n_sub=40):
     """Min over n_dir rays of the first collision along the ray (dense steps, then bisection),
-    using only shapely predicates on footprints."""
+    using only shapely predicates on footprints; then the ``refine`` best rays are re-sampled
+    with ``n_sub`` rays each across one direction spacing either side (a nearest C-obstacle
+    *vertex* between two coarse rays is otherwise seen only through its adjacent edges)."""
     v, W, obs = scene.vehicle, scene.workspace, scene.obstacles
     theta = pose[2]
 
@@ -168,22 +170,34 @@ def brute_rho(scene, pose, cap, n_dir=240, n_step=50, n_bisect=30):
     q = np.asarray(pose[:2], dtype=float)
     if not free(q[None])[0]:
         return 0.0
-    ang = np.linspace(0, 2 * np.pi, n_dir, endpoint=False)
-    u = np.c_[np.cos(ang), np.sin(ang)]
     ts = np.linspace(0, cap, n_step + 1)[1:]
-    ok = free((q + ts[None, :, None] * u[:, None, :]).reshape(-1, 2)).reshape(n_dir, n_step)
-    hit = ~ok.all(axis=1)
-    if not hit.any():
+
+    def first_hits(ang):
+        u = np.c_[np.cos(ang), np.sin(ang)]
+        ok = free((q + ts[None, :, None] * u[:, None, :]).reshape(-1, 2)).reshape(len(ang), n_step)
+        out = np.full(len(ang), cap)
+        hit = ~ok.all(axis=1)
+        if not hit.any():
+            return out
+        k = np.argmin(ok[hit], axis=1)  # first colliding step
+        hi = ts[k]
+        lo = np.where(k > 0, ts[np.maximum(k - 1, 0)], 0.0)
+        uh = u[hit]
+        for _ in range(n_bisect):
+            mid = 0.5 * (lo + hi)
+            fm = free(q + mid[:, None] * uh)
+            lo, hi = np.where(fm, mid, lo), np.where(fm, hi, mid)
+        out[hit] = lo
+        return out
+
+    ang = np.linspace(0, 2 * np.pi, n_dir, endpoint=False)
+    dist = first_hits(ang)
+    if dist.min() >= cap:
         return cap
-    k = np.argmin(ok[hit], axis=1)  # first colliding step
-    hi = ts[k]
-    lo = np.where(k > 0, ts[np.maximum(k - 1, 0)], 0.0)
-    uh = u[hit]
-    for _ in range(n_bisect):
-        mid = 0.5 * (lo + hi)
-        fm = free(q + mid[:, None] * uh)
-        lo, hi = np.where(fm, mid, lo), np.where(fm, hi, mid)
-    return float(min(cap, lo.min()))
+    step = 2 * np.pi / n_dir
+    best = ang[np.argsort(dist, kind="stable")[:refine]]
+    fine = (best[:, None] + np.linspace(-step, step, n_sub)[None, :]).ravel()
+    return float(min(cap, dist.min(), first_hits(fine).min()))
 
 
 @st.composite
