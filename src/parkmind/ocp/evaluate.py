@@ -17,6 +17,7 @@ import shapely
 
 from parkmind.geometry.clearance import clearance_matrix
 from parkmind.geometry.footprint import footprint_corners, footprints
+from parkmind.ocp.collision import interval_violations
 from parkmind.ocp.model import step
 from parkmind.ocp.result import SegmentDiagnostics, Violation
 from parkmind.scene.pose import wrap_angle
@@ -166,8 +167,10 @@ def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options
     knot_v, knot_min = collision_violations(scene, X[1:, :3], required, np.arange(1, N + 1), times[1:], between=False)
     sweep, owner, st = sweep_poses(X, U, dt, veh.wheelbase, integrator, substeps, options.check_substeps)
     sweep_v, sweep_min = collision_violations(scene, sweep, -options.overlap_tol, owner, st, between=True)
+    # the interval rows, exactly: a slack in use or a missed piece shows here (docs/planners.md)
+    hull_v = interval_violations(scene, X, required, times, U=U, dt=dt)
     worst: dict = {}
-    for v in knot_v + sweep_v:  # per obstacle / boundary edge keep the largest shortfall
+    for v in knot_v + sweep_v + hull_v:  # per obstacle / boundary edge keep the largest shortfall
         key = (v.kind, v.obstacle, v.edge)
         if key not in worst or v.amount > worst[key].amount:
             worst[key] = v
