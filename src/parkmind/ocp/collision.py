@@ -17,7 +17,8 @@ conservatism beyond the margin, anywhere on the outline. A unit normal (angle ``
 ``|n| <= 1`` keeps the slack equal to the overlap depth, so a colliding guess is pushed outwards.
 
 The OCP applies each interval's hyperplane to the corners of *both* end knots (so it clears their
-convex hull, which contains the swept footprint up to the arc sagitta; see docs/ocp.md).
+convex hull, which contains the swept footprint up to a small excursion, :func:`excursion_bound`:
+the arc sagitta at constant steering, docs/ocp.md).
 That guarantee holds only where the slack is zero and for the pieces the knot included:
 :func:`interval_violations` checks it after the solve, exactly and against every obstacle and
 the boundary (:func:`interval_clearance`), instead of trusting the NLP's slack.
