@@ -24,7 +24,6 @@ import datetime as _dt
 import hashlib
 import importlib
 import json
-import math
 import os
 import platform
 import socket
@@ -33,11 +32,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from parkmind import __version__
 from parkmind.bench.measure import MemoryProbe
 from parkmind.errors import ConfigError
+from parkmind.io.results import json_ready
 from parkmind.knowledge.base import EMPTY
 
 RECORD_FORMAT = "parkmind-bench-record/1"
@@ -213,23 +212,6 @@ def build_planner(task: RunTask):
 # -- the record ----------------------------------------------------------------------------------
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds")
-
-
-def json_ready(value: Any) -> Any:
-    """Strict-JSON form: numpy scalars/arrays to Python, NaN/inf to None, tuples to lists."""
-    if isinstance(value, dict):
-        return {str(k): json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return json_ready(value.tolist())
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    return value
 
 
 def _scene_stats(scene) -> dict:

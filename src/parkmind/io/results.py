@@ -22,13 +22,14 @@ from parkmind.scene.scene import Scene
 from parkmind.trajectory import STATE_FIELDS, Trajectory
 
 
-def _clean(value: Any) -> Any:
+def json_ready(value: Any) -> Any:
+    """Strict-JSON form: numpy scalars/arrays to Python, NaN/inf to None, tuples to lists."""
     if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
+        return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
+        return [json_ready(v) for v in value]
     if isinstance(value, np.ndarray):
-        return _clean(value.tolist())
+        return json_ready(value.tolist())
     if isinstance(value, (np.floating, float)):
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
@@ -40,7 +41,7 @@ def _clean(value: Any) -> Any:
 
 def dumps_result(data: dict) -> str:
     """Strict JSON text of a result dict (NaN/inf -> null)."""
-    return json.dumps(_clean(data), indent=1, allow_nan=False)
+    return json.dumps(json_ready(data), indent=1, allow_nan=False)
 
 
 def write_result_json(data: dict, path: str | os.PathLike) -> Path:

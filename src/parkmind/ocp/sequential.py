@@ -25,19 +25,19 @@ diagnostics say why. Non-convergence is a status of :class:`PlanResult`, never a
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_region_dict
+from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_errors, terminal_region_dict
 from parkmind.ocp.result import SegmentResult
 from parkmind.ocp.segment import SegmentOptions, solve_segment
 from parkmind.ocp.solvers import CasadiSolver, Ipopt
 from parkmind.ocp.transcription import MultipleShooting
 from parkmind.plan.schema import plan_to_dict
 from parkmind.plan.types import GroundedSegment, ManeuverPlan
+from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import Trajectory
 from parkmind.validation import Metrics, ValidationOptions, ValidationReport, compute_metrics, validate
@@ -126,9 +126,8 @@ def tightened(seg: GroundedSegment, params: GroundingParams) -> GroundedSegment:
 
 
 def _off_anchor(res: SegmentResult, seg: GroundedSegment) -> bool:
-    x, y, th = (float(v) for v in res.final_state[:3])
-    dth = abs(math.remainder(th - seg.anchor.theta, 2.0 * math.pi))
-    return math.hypot(x - seg.anchor.x, y - seg.anchor.y) > BACKTRACK_POS or dth > BACKTRACK_HEADING
+    dpos, dth = terminal_errors(Pose(*(float(v) for v in res.final_state[:3])), seg)
+    return dpos > BACKTRACK_POS or dth > BACKTRACK_HEADING
 
 
 def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOptions = PlanOptions(),
