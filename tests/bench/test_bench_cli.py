@@ -45,3 +45,36 @@ def test_ctrl_c_is_exit_130(tmp_path, monkeypatch):
                               "--out", str(tmp_path / "b")])
     assert res.exit_code == 130
     assert "interrupted: 2 finished run(s)" in res.output and "--resume" in res.output
+
+
+def test_ablations_option_reaches_the_config(tmp_path, monkeypatch):
+    seen = []
+
+    def fake(config, out, **kw):
+        seen.append(config)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(parkmind.bench, "run_bench", fake)
+    res = runner.invoke(app, ["bench", "--suite", "bay-reverse-01", "--planners", "se-llm-ocp", "--workers", "0",
+                              "--ablations", "no-feedback, no-soft-constraints", "--out", str(tmp_path / "b")])
+    assert res.exit_code == 130 and seen[0].ablations == ("no-feedback", "no-soft-constraints")
+    res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--workers", "0", "--out", str(tmp_path / "b")])
+    assert seen[1].ablations == ()
+    res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--ablations", "no-llm", "--out", str(tmp_path / "b")])
+    assert res.exit_code == 2 and "unknown ablation(s) no-llm; choose from no-knowledge, no-feedback" in res.output
+    res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--ablations", "no-knowledge", "--out",
+                              str(tmp_path / "b")])
+    assert res.exit_code == 2 and "needs --kb" in res.output
+    assert len(seen) == 2
+
+
+def test_report_rebuilds_table2(tmp_path):
+    out = tmp_path / "b"
+    res = runner.invoke(app, ["bench", "--suite", "bay-reverse-01", "--planners", "se-llm-ocp", "--ablations",
+                              "no-feedback", "--budget", "30", "--workers", "0", "--out", str(out), "--no-figures"])
+    assert res.exit_code == 0, res.output
+    assert "2 runs (0 resumed)" in res.output and "table2.md" in res.output
+    (out / "table2.md").unlink()
+    res = runner.invoke(app, ["report", str(out), "--no-figures"])
+    assert res.exit_code == 0 and "2 records" in res.output and "table2.md" in res.output
+    assert "| w/o failure feedback | 1 |" in (out / "table2.md").read_text()

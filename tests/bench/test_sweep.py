@@ -15,6 +15,7 @@ from parkmind.bench import (
 )
 from parkmind.bench.records import RECORDS_FILE
 from parkmind.errors import ConfigError
+from parkmind.knowledge.base import EMPTY
 
 SMALL_SUITE = "angled-01,garage-01,bay-reverse-01"  # as the conftest fixture small_suite
 
@@ -115,3 +116,45 @@ def test_config_errors():
         _config(budget=0.0).check()
     with pytest.raises(ConfigError, match="runs"):
         _config(runs=0).check()
+
+
+# -- Table II ablation variants ------------------------------------------------------------------
+def test_ablation_config_errors(tmp_path):
+    with pytest.raises(ConfigError, match="unknown ablation.*nope.*choose from no-knowledge, no-feedback, "
+                                          "no-soft-constraints"):
+        _config(planners=("se-llm-ocp",), ablations=("no-feedback", "nope")).check()
+    with pytest.raises(ConfigError, match="apply to se-llm-ocp only"):
+        _config(planners=("hybrid-astar",), ablations=("no-feedback",)).check()
+    with pytest.raises(ConfigError, match="no-knowledge needs --kb"):
+        _config(planners=("se-llm-ocp",), ablations=("no-knowledge",)).check()
+    _config(planners=("se-llm-ocp",), ablations=("no-feedback", "no-soft-constraints")).check()
+    empty = tmp_path / "kb.json"
+    empty.write_text('{"entries": []}')  # an empty base: the variant would equal the full method
+    with pytest.raises(ConfigError, match="no-knowledge needs --kb"):
+        run_bench(_config(planners=("se-llm-ocp",), ablations=("no-knowledge",), kb=str(empty)), tmp_path / "b",
+                  executor=InlineExecutor(), report=False)
+    assert not (tmp_path / "b").exists()  # refused before anything was written
+
+
+def test_ablation_tasks():
+    entries = resolve_suite("angled-01,garage-01")
+    planners = ("hybrid-astar", "se-llm-ocp")
+    plain = build_tasks(_config(planners=planners), entries, kb_version="kb-x", kb_path="/kb.json")
+    abl = build_tasks(_config(planners=planners, ablations=("no-feedback", "no-soft-constraints", "no-knowledge")),
+                      entries, kb_version="kb-x", kb_path="/kb.json")
+    assert len(plain) == 4 and len(abl) == 2 * (1 + 1 + 3)
+    assert [t.method for t in abl[:5]] == ["hybrid-astar", "se-llm-ocp[geometric]", "se-llm-ocp[geometric,no-feedback]",
+                                          "se-llm-ocp[geometric,no-soft-constraints]",
+                                          "se-llm-ocp[geometric,no-knowledge]"]
+    assert len({t.run_key for t in abl}) == len(abl)
+    # the runs without ablation are exactly the runs of a benchmark without --ablations
+    assert [t.run_key for t in abl if t.ablation is None] == [t.run_key for t in plain]
+    nokb = [t for t in abl if t.ablation == "no-knowledge"]
+    assert all(t.kb_path is None and t.kb_version == EMPTY.version for t in nokb)
+    assert all(t.kb_version == "kb-x" for t in abl if t.ablation != "no-knowledge")
+    # a stochastic decider: runs per variant as for the full method
+    llm = build_tasks(_config(planners=("se-llm-ocp",), runs=3, ablations=("no-feedback",),
+                              decider=DeciderSpec("openai", base_url="http://x", model="m")),
+                      entries[:1], kb_version="kb-x", kb_path=None)
+    assert [(t.ablation, t.run_index) for t in llm] == [(None, 0), (None, 1), (None, 2),
+                                                        ("no-feedback", 0), ("no-feedback", 1), ("no-feedback", 2)]

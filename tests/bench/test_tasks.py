@@ -101,3 +101,90 @@ def test_decider_determinism():
     assert DeciderSpec("geometric").deterministic
     assert not DeciderSpec("openai", model="m").deterministic
     assert DeciderSpec("replay", transcript="file.jsonl").deterministic
+
+
+# -- Table II ablation variants ------------------------------------------------------------------
+def _se(entry=None, **kw):
+    base = dict(decider=DeciderSpec(), attempts=3)
+    if entry is None:  # fixed fields: the key below was computed by the code before ablations existed
+        return RunTask("bay-reverse-01", "bay-reverse-01", "0123456789abcdef", "se-llm-ocp", run_index=1,
+                       **{**base, "kb_version": "kb-0123456789ab", **kw})
+    return _task(entry, planner="se-llm-ocp", **{**base, **kw})
+
+
+def test_full_method_run_key_is_the_one_recorded_before_ablations():
+    assert _se().run_key == "ddbde279e8adfcd847c2"  # old records.jsonl must still resume
+    assert "ablation" not in _se().identity()
+    assert RunTask("bay-reverse-01", "bay-reverse-01", "0123456789abcdef", "hybrid-astar",
+                   kb_version="kb-0123456789ab").run_key == "6fae84549425500161e1"
+
+
+def test_ablation_is_part_of_the_key_and_the_method():
+    keys = {a: _se(ablation=a).run_key for a in tasks_mod.ABLATIONS}
+    assert len(set(keys.values()) | {_se().run_key}) == len(keys) + 1
+    assert _se(ablation="no-feedback").identity()["ablation"] == "no-feedback"
+    assert _se().method == "se-llm-ocp[geometric]"
+    assert _se(ablation="no-feedback").method == "se-llm-ocp[geometric,no-feedback]"
+    assert _se(ablation="no-knowledge", decider=DeciderSpec("openai", model="m")).method == \
+        "se-llm-ocp[openai:m,no-knowledge]"
+    assert tasks_mod.new_record(_se(ablation="no-soft-constraints"))["ablation"] == "no-soft-constraints"
+    assert tasks_mod.new_record(_se())["ablation"] is None
+
+
+def test_transcripts_of_variants_do_not_overwrite_the_full_method():
+    assert tasks_mod.transcript_name("s", 2) == "s__r2.jsonl"  # unchanged for the full method
+    assert tasks_mod.transcript_name("s", 2, "no-feedback") == "s__no-feedback__r2.jsonl"
+
+
+@pytest.fixture
+def kb_file(tmp_path):
+    kb = tmp_path / "kb.json"
+    kb.write_text(json.dumps({"entries": [{"id": "k1", "scene_description": "bays", "applies_to": ["bay"],
+                                           "allowed": ["final_mode:reverse"]}]}))
+    from parkmind.knowledge.store import load_knowledge
+
+    return str(kb), load_knowledge(kb)
+
+
+def test_variant_planners_get_the_switch(angled, kb_file):
+    from parkmind.knowledge.base import EMPTY
+
+    path, kb = kb_file
+    kw = dict(kb_path=path, kb_version=kb.version)
+    full = tasks_mod.build_planner(_se(angled, **kw))
+    assert full.options.feedback and full.options.plan.grounding.soft_constraints and full.knowledge == kb
+    nofb = tasks_mod.build_planner(_se(angled, ablation="no-feedback", **kw))
+    assert nofb.options.feedback is False and nofb.options.plan.grounding.soft_constraints and nofb.knowledge == kb
+    nosoft = tasks_mod.build_planner(_se(angled, ablation="no-soft-constraints", **kw))
+    assert nosoft.options.feedback and nosoft.options.plan.grounding.soft_constraints is False
+    assert nosoft.options.max_attempts == full.options.max_attempts == 3  # same attempt budget
+    # no-knowledge: the empty base even when a kb path is given (build_tasks also drops it)
+    nokb = tasks_mod.build_planner(_se(angled, ablation="no-knowledge", kb_path=path, kb_version=EMPTY.version))
+    assert nokb.knowledge.entries == () and nokb.options.feedback and nokb.options.plan.grounding.soft_constraints
+
+
+def test_the_switches_reach_the_online_loop(angled, monkeypatch):
+    import parkmind.planning.se_llm_ocp as se_mod
+
+    seen = []
+
+    def fake_online(scene, decider, options, knowledge):
+        seen.append(options)
+        raise RuntimeError("captured")
+
+    monkeypatch.setattr(se_mod, "run_online", fake_online)
+    rec = execute(_se(angled, ablation="no-feedback"))
+    assert rec["method"] == "se-llm-ocp[geometric,no-feedback]" and rec["ablation"] == "no-feedback"
+    assert rec["outcome"] == "crashed" and "captured" in rec["error"]["message"]
+    execute(_se(angled, ablation="no-soft-constraints"))
+    execute(_se(angled))
+    assert [(o.feedback, o.plan.grounding.soft_constraints) for o in seen] == [(False, True), (True, False), (True, True)]
+
+
+def test_bad_ablations_in_a_task(angled):
+    from parkmind.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="unknown ablation.*choose from no-knowledge, no-feedback, no-soft-constraints"):
+        tasks_mod.build_planner(_se(angled, ablation="no-ocp"))
+    with pytest.raises(ConfigError, match="applies to se-llm-ocp only"):
+        tasks_mod.build_planner(_task(angled, ablation="no-feedback"))

@@ -1,4 +1,4 @@
-"""Benchmark harness: the paper's evaluation protocol (§IV), Table I, reports, scale-out on Ray.
+"""Benchmark harness: the paper's evaluation protocol (§IV), Tables I and II, reports, scale-out on Ray.
 
 >>> from parkmind.bench import BenchConfig, run_bench, LocalExecutor
 >>> summary = run_bench(BenchConfig(suite="builtin", planners=("hybrid-astar",), simulate=True),
@@ -8,7 +8,7 @@
 Modules: :mod:`~parkmind.bench.suite` (suites -> scenes), :mod:`~parkmind.bench.tasks` (a run,
 its key, :func:`execute`), :mod:`~parkmind.bench.measure` (time and memory of a run),
 :mod:`~parkmind.bench.records` (JSONL records, resume), :mod:`~parkmind.bench.executors`
-(inline, local process pool, Ray), :mod:`~parkmind.bench.tables` (Table I),
+(inline, local process pool, Ray), :mod:`~parkmind.bench.tables` (Tables I and II),
 :mod:`~parkmind.bench.report` (report.html), :mod:`~parkmind.bench.sweep` (:func:`run_bench`).
 See docs/bench.md.
 """
@@ -18,10 +18,11 @@ from parkmind.bench.records import RECORDS_FILE, RecordFile, RecordWriter, read_
 from parkmind.bench.report import Outputs, build_outputs
 from parkmind.bench.suite import SceneEntry, resolve_suite, scene_hash
 from parkmind.bench.sweep import BenchConfig, BenchSummary, Tally, build_tasks, run_bench
-from parkmind.bench.tables import MethodStats, table1, write_tables
-from parkmind.bench.tasks import DeciderSpec, RunTask, execute
+from parkmind.bench.tables import MethodStats, table1, table2, write_table2, write_tables
+from parkmind.bench.tasks import ABLATIONS, DeciderSpec, RunTask, execute
 
 __all__ = [
+    "ABLATIONS",
     "EXECUTORS",
     "RECORDS_FILE",
     "BenchConfig",
@@ -48,5 +49,7 @@ __all__ = [
     "scene_hash",
     "stable_view",
     "table1",
+    "table2",
+    "write_table2",
     "write_tables",
 ]

@@ -1,14 +1,17 @@
 """Outputs of a benchmark folder, rebuilt from its records alone: tables, figures, report.html.
 
 :func:`build_outputs` reads ``records.jsonl`` (and ``bench.json`` for the settings, if present),
-writes ``table1.md`` / ``table1.csv`` (:mod:`parkmind.bench.tables`), one figure per scene in
+writes ``table1.md`` / ``table1.csv`` (:mod:`parkmind.bench.tables`), ``table2.md`` /
+``table2.csv`` when the records hold ablation variants (Table II), one figure per scene in
 ``figures/<scene id>.png`` (:func:`parkmind.viz.comparison_plot.render_comparison`: every
 method's planned trajectory side by side, run 0 of each method, no best-run selection) and a
 single self-contained ``report.html``: the tables, a scene-by-method outcome matrix and the
 figures embedded as base64 PNG data URIs, with inline CSS and no script, so the file can be
 mailed or archived alone. Scenes are read from the copies in ``scenes/<id>.json`` that the
 benchmark wrote (so the report does not depend on the original scene files), else from the
-record's scene spec; a scene that cannot be read gets no figure, with a note.
+record's scene spec; a scene that cannot be read gets no figure, with a note. Everything but
+Table II (per-family tables, statuses, cost, outcome matrix, figures) is about Table I's
+methods: the ablation variants appear only in Table II.
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ code{background:#f6f8fa;padding:1px 4px}
 
 @dataclass(frozen=True)
 class Outputs:
-    """Paths written by :func:`build_outputs`."""
+    """Paths written by :func:`build_outputs` (``table2_*`` None: no ablation variants)."""
 
     table_md: Path
     table_csv: Path
@@ -51,6 +54,8 @@ class Outputs:
     figures: tuple[Path, ...]
     records: int
     truncated: bool
+    table2_md: Path | None = None
+    table2_csv: Path | None = None
 
 
 def read_manifest(out: Path) -> dict:
@@ -67,7 +72,8 @@ def context_line(manifest: dict, records: list[dict]) -> str:
     """One paragraph of settings for the tables."""
     cfg = manifest.get("config", {})
     scenes = len({r["scene_id"] for r in records})
-    parts = [f"{len(records)} runs on {scenes} scenes"]
+    variants = sum(T.is_ablation(r) for r in records)
+    parts = [f"{len(records)} runs{f' ({variants} of them Table II variants)' if variants else ''} on {scenes} scenes"]
     if cfg:
         dec = cfg.get("decider") or {}
         parts += [f"suite `{cfg.get('suite')}`", f"budget {cfg.get('budget')} s per run",
@@ -75,6 +81,8 @@ def context_line(manifest: dict, records: list[dict]) -> str:
                   f"{cfg.get('runs')} runs per scene for stochastic deciders", f"attempts {cfg.get('attempts')}",
                   f"knowledge base `{manifest.get('knowledge_version')}`",
                   "closed loop executed" if cfg.get("simulate") else "no closed loop (run with --simulate)"]
+        if cfg.get("ablations"):
+            parts.append(f"ablations {', '.join(cfg['ablations'])}")
     return "; ".join(parts) + "."
 
 
@@ -177,10 +185,14 @@ def outcome_matrix(records: list[dict], order: list[str] | None = None) -> tuple
 
 def render_html(records: list[dict], manifest: dict, figures: dict[str, bytes | None], *, truncated: bool) -> str:
     """The report text (self-contained: inline CSS, images as data URIs, only in-page links)."""
+    context = context_line(manifest, records)
+    ablations = T.table2(records)
+    records = T.table1_records(records)
     stats = T.table1(records)
     parts = ["<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
              "<title>parkmind benchmark report</title>", f"<style>{_CSS}</style></head><body>",
-             "<h1>parkmind benchmark: Table I</h1>", f"<p class='note'>{_e(context_line(manifest, records))}</p>"]
+             f"<h1>parkmind benchmark: Table I{' and Table II' if ablations else ''}</h1>",
+             f"<p class='note'>{_e(context)}</p>"]
     if truncated:
         parts.append("<p class='fail'>The last line of the records file was cut off (a run interrupted while "
                      "its record was written); it is ignored.</p>")
@@ -189,8 +201,12 @@ def render_html(records: list[dict], manifest: dict, figures: dict[str, bytes | 
               "<p class='note'>Succ. and CL succ. over all runs; quality metrics and terminal errors (of the planned "
               "trajectory) over validated runs; Coll. over runs that entered execution, an obstacle collision or "
               "boundary violation counted once per run. n/a: not applicable (HA* has no continuous terminal pose) "
-              "or not measured (no --simulate).</p>",
-              "<h2 id='families'>Per family</h2>", "<h3>Planning success (%)</h3>",
+              "or not measured (no --simulate).</p>"]
+    if ablations:
+        parts += ["<h2 id='table2'>Table II: component ablations</h2>",
+                  html_table(T.TABLE2_COLUMNS, [T.table2_cells(s) for s in ablations]),
+                  f"<p class='note'>{_e(T.TABLE2_NOTE)}</p>"]
+    parts += ["<h2 id='families'>Per family</h2>", "<h3>Planning success (%)</h3>",
               html_table(*T.matrix(records, lambda s: T.pct_cell(s.planning_success_pct, s.validated, s.runs))),
               "<h3>Closed-loop success (%)</h3>",
               html_table(*T.matrix(records, lambda s: T.pct_cell(s.closed_loop_success_pct, s.closed_loop_success, s.runs))),
@@ -208,6 +224,8 @@ def render_html(records: list[dict], manifest: dict, figures: dict[str, bytes | 
               "<h2 id='paper'>The paper's Table I (for reference)</h2>",
               "<p class='note'>Its own 38-scene benchmark with an LLM decider; not the scenes above.</p>",
               html_table(T.COLUMNS, T.paper_rows())]
+    if ablations:
+        parts += ["<h3>The paper's Table II</h3>", html_table(T.TABLE2_COLUMNS, T.paper_table2_rows())]
     if figures:
         parts.append("<h2 id='figures'>Trajectories per scene</h2><p class='note'>Run 0 of each method (no best-run "
                      "selection). Green frame ✓: success (closed loop when executed, else planning); red ✗: failure."
@@ -230,15 +248,18 @@ def build_outputs(out: str | Path, *, figures: bool = True) -> Outputs:
         raise ConfigError(f"{out / RECORDS_FILE}: no benchmark records to report on; run `parkmind bench --out {out}` first")
     records = rf.records
     manifest = read_manifest(out)
-    md, cs = T.write_tables(records, out, context=context_line(manifest, records))
+    context = context_line(manifest, records)
+    md, cs = T.write_tables(records, out, context=context)
+    md2, cs2 = T.write_table2(records, out, context=context) or (None, None)
     pngs: dict[str, bytes | None] = {}
     written = []
     if figures:
-        methods = list(T.by_method(records))
+        compared = T.table1_records(records)
+        methods = list(T.by_method(compared))
         by_scene: dict[str, list[dict]] = {}
-        for r in records:
+        for r in compared:
             by_scene.setdefault(r["scene_id"], []).append(r)
-        order = scene_order(records, manifest)
+        order = scene_order(compared, manifest)
         fig_dir = out / FIGURES_DIR
         fig_dir.mkdir(parents=True, exist_ok=True)
         for sid in order:
@@ -250,4 +271,4 @@ def build_outputs(out: str | Path, *, figures: bool = True) -> Outputs:
                 written.append(path)
     report = out / REPORT_FILE
     report.write_text(render_html(records, manifest, pngs, truncated=rf.truncated), encoding="utf-8")
-    return Outputs(md, cs, report, tuple(written), len(records), rf.truncated)
+    return Outputs(md, cs, report, tuple(written), len(records), rf.truncated, md2, cs2)

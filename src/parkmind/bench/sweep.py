@@ -5,22 +5,25 @@ planner. Deterministic planners (the baselines) and SE-LLM-OCP with a determinis
 (``geometric``, ``replay`` of one transcript) run once per scene; SE-LLM-OCP with a stochastic
 decider (``openai``) runs ``runs`` independent times per scene (default 3), all of which are
 recorded and enter the tables (no best-run selection). Each SE-LLM-OCP run has at most
-``attempts`` planning attempts (default 3). The knowledge base is read once, its version is
-fixed for the whole benchmark (a worker that finds another version records a crash) and
-written into every record and the manifest.
+``attempts`` planning attempts (default 3). ``ablations`` (Table II) adds, for SE-LLM-OCP only,
+the runs of each variant with one component removed (:data:`parkmind.bench.tasks.ABLATIONS`),
+as many per scene as the full method; ``no-knowledge`` needs ``kb`` (without it, or with an empty
+base, the variant would be the full method: a ConfigError). The knowledge base is read once,
+its version is fixed for the whole benchmark (a worker that finds another version records a
+crash) and written into every record and the manifest.
 
 Output folder ``out``: ``records.jsonl`` (one line per finished run, :mod:`parkmind.bench.records`),
 ``bench.json`` (the manifest: settings, suite with scene hashes, knowledge-base version,
 controller settings, one entry per invocation), ``scenes/<id>.json`` (copies of the scenes run),
-``transcripts/`` (openai decider), then ``table1.md``, ``table1.csv``, ``figures/`` and
-``report.html`` (:func:`parkmind.bench.report.build_outputs`).
+``transcripts/`` (openai decider), then ``table1.md``, ``table1.csv`` (``table2.md``,
+``table2.csv`` with ablations), ``figures/`` and ``report.html`` (:func:`parkmind.bench.report.build_outputs`).
 
 Resume: with ``resume=True`` the runs whose ``run_key`` is already in ``records.jsonl`` are
 skipped (``retry_crashed=True`` runs crashed ones again); the settings must be those of the
-manifest (planners may be added). Without ``resume`` a folder that holds records is an error,
-so nothing is overwritten by accident. Tasks go out scene by scene (every planner of a scene
-before the next scene), so an interrupted benchmark has complete comparisons for its first
-scenes.
+manifest (planners and ablations may be added). Without ``resume`` a folder that holds
+records is an error, so nothing is overwritten by accident. Tasks go out scene by scene (every
+planner of a scene before the next scene), so an interrupted benchmark has complete
+comparisons for its first scenes.
 """
 
 from __future__ import annotations
@@ -45,19 +48,24 @@ from parkmind.bench.tasks import (
     DEFAULT_RUNS,
     DeciderSpec,
     RunTask,
+    check_ablations,
     decider_class,
 )
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import EMPTY
 
 MANIFEST_FORMAT = "parkmind-bench/1"
+NO_KNOWLEDGE_NEEDS_KB = ("ablation no-knowledge needs --kb FILE with a non-empty knowledge base: without one the "
+                         "full method already runs with the empty base")
 TRANSCRIPTS_DIR = "transcripts"
 
 
 @dataclass(frozen=True)
 class BenchConfig:
     """What is benchmarked (see the module docstring); ``kb`` is a knowledge-base JSON file
-    (None: the empty base, as in the paper's zero-shot setting)."""
+    (None: the empty base, as in the paper's zero-shot setting); ``ablations`` are keys of
+    :data:`~parkmind.bench.tasks.ABLATIONS` (Table II variants of SE-LLM-OCP, besides the full
+    method)."""
 
     suite: str = "builtin"
     planners: tuple[str, ...] = ("hybrid-astar", "direct-ocp", "ha-ocp", "smc-ocp", "se-llm-ocp")
@@ -67,6 +75,7 @@ class BenchConfig:
     budget: float = 60.0
     attempts: int = DEFAULT_ATTEMPTS
     kb: str | None = None
+    ablations: tuple[str, ...] = ()
 
     def check(self) -> None:
         """ConfigError for anything that would fail only later, in a worker."""
@@ -86,6 +95,11 @@ class BenchConfig:
             raise ConfigError(f"budget must be a finite number of seconds > 0, got {b!r}")
         d = self.decider
         decider_class(d.name)
+        check_ablations(self.ablations)
+        if self.ablations and not any(p in DECIDER_PLANNERS for p in self.planners):
+            raise ConfigError(f"ablations apply to {', '.join(DECIDER_PLANNERS)} only; add it to --planners")
+        if "no-knowledge" in self.ablations and self.kb is None:
+            raise ConfigError(NO_KNOWLEDGE_NEEDS_KB)
         if any(p in DECIDER_PLANNERS for p in self.planners):
             if d.name == "openai" and not (d.base_url and d.model):
                 raise ConfigError("--decider openai needs --base-url (e.g. http://localhost:11434/v1) and --model")
@@ -146,7 +160,8 @@ class BenchSummary:
 
 def build_tasks(config: BenchConfig, entries: list[SceneEntry], *, kb_version: str, kb_path: str | None,
                 out: Path | None = None) -> list[RunTask]:
-    """Every run of the benchmark, scene by scene, planner by planner, run by run."""
+    """Every run of the benchmark, scene by scene, planner by planner (SE-LLM-OCP: the full
+    method, then each ablation variant in the given order), run by run."""
     planners = list(dict.fromkeys(config.planners))
     tasks = []
     transcript_dir = None if out is None else str(Path(out).resolve() / TRANSCRIPTS_DIR)
@@ -156,11 +171,15 @@ def build_tasks(config: BenchConfig, entries: list[SceneEntry], *, kb_version: s
                 n = 1 if config.decider.deterministic else config.runs
                 kw = dict(decider=config.decider, attempts=config.attempts, kb_version=kb_version, kb_path=kb_path,
                           transcript_dir=transcript_dir if config.decider.name == "openai" else None)
+                variants = [kw] + [
+                    dict(kw, ablation=a, **(dict(kb_version=EMPTY.version, kb_path=None) if a == "no-knowledge" else {}))
+                    for a in dict.fromkeys(config.ablations)]
             else:
-                n, kw = 1, dict(kb_version=kb_version)
-            for k in range(n):
-                tasks.append(RunTask(e.id, e.spec, e.hash, p, run_index=k, simulate=config.simulate,
-                                     budget=float(config.budget), **kw))
+                n, variants = 1, [dict(kb_version=kb_version)]
+            for kw in variants:
+                for k in range(n):
+                    tasks.append(RunTask(e.id, e.spec, e.hash, p, run_index=k, simulate=config.simulate,
+                                         budget=float(config.budget), **kw))
     return tasks
 
 
@@ -198,11 +217,12 @@ def _prepare_folder(out: Path, config: BenchConfig, entries: list[SceneEntry], k
         diff = sorted(k for k in set(old) | set(identity) if old.get(k) != identity.get(k))
         raise ConfigError(f"{out} holds a benchmark with other settings ({', '.join(diff)} differ); --resume needs "
                           "the same suite, decider, runs, --simulate, budget, attempts and knowledge base "
-                          "(planners may be added), or choose another --out")
+                          "(planners and ablations may be added), or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    planners = list(dict.fromkeys([*((manifest or {}).get("config", {}).get("planners") or []), *config.planners]))
+    old = (manifest or {}).get("config", {})
     cfg = asdict(config)
-    cfg["planners"] = planners
+    for added in ("planners", "ablations"):  # may be added on resume: the manifest lists all so far
+        cfg[added] = list(dict.fromkeys([*(old.get(added) or []), *getattr(config, added)]))
     from parkmind.control import ControllerParams
 
     new = {
@@ -216,7 +236,7 @@ def _prepare_folder(out: Path, config: BenchConfig, entries: list[SceneEntry], k
         "created": (manifest or {}).get("created", _now()),
         "invocations": [*((manifest or {}).get("invocations") or []),
                         {"started": _now(), "resume": resume, "planners": list(config.planners),
-                         "executor": executor.describe()}],
+                         "ablations": list(config.ablations), "executor": executor.describe()}],
     }
     tmp = manifest_path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(new, indent=1) + "\n", encoding="utf-8")
@@ -256,6 +276,8 @@ def run_bench(
     executor = executor or LocalExecutor()
     entries = resolve_suite(config.suite)
     kb_version, kb_path = _knowledge(config)
+    if "no-knowledge" in config.ablations and kb_version == EMPTY.version:
+        raise ConfigError(f"{NO_KNOWLEDGE_NEEDS_KB} ({config.kb} has no entries)")
     _prepare_folder(out, config, entries, kb_version, executor, resume)
     tasks = build_tasks(config, entries, kb_version=kb_version, kb_path=kb_path, out=out)
     existing = read_records(out / RECORDS_FILE)

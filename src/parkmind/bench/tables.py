@@ -1,4 +1,4 @@
-"""Table I of the paper from benchmark records, conditioned exactly as §IV defines it.
+"""Tables I and II of the paper from benchmark records, conditioned exactly as §IV defines it.
 
 For one method (planner, with its decider for SE-LLM-OCP) over a set of runs:
 
@@ -20,9 +20,16 @@ failures unless their planning had finished, and never as executed. The closed-l
 are "n/a" when the benchmark ran without ``--simulate``. Stochastic methods contribute all their
 runs (three per scene by default), with no best-run selection.
 
+Table I compares the planners (full methods only); the records of the ablation variants of
+SE-LLM-OCP (``record["ablation"]``, see :data:`parkmind.bench.tasks.ABLATIONS`) enter only
+Table II: one row per variant with the paper's label, in the paper's order, then "Full method"
+(the same SE-LLM-OCP records as in Table I), with planning succ., CL succ. and coll., the same
+:class:`MethodStats` and conditioning as Table I.
+
 :func:`write_tables` writes ``table1.md`` (Table I over all scenes, per-family breakdowns,
 statuses and cost) and ``table1.csv`` (one row per method and group, group ``all`` or a family,
-full precision, counts included).
+full precision, counts included); :func:`write_table2` writes ``table2.md`` and ``table2.csv``
+when the records hold ablation variants.
 """
 
 from __future__ import annotations
@@ -31,9 +38,11 @@ import csv
 import io
 import math
 import statistics
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Iterable
+
+from parkmind.bench.tasks import ABLATIONS, DECIDER_PLANNERS
 
 # planner -> (label, position) in the paper's row order
 LABELS = {
@@ -51,6 +60,15 @@ PAPER_TABLE1 = {
     "SMC-OCP": (60.5, 2.261, 0.162, 3.776, 0.029, 0.482, 47.4, 21.7),
     "SE-LLM-OCP": (94.7, 1.593, 0.116, 2.437, 0.006, 0.112, 84.2, 11.1),
 }
+#: the paper's Table II (same benchmark), for reference only: planning succ., CL succ., coll. (%)
+PAPER_TABLE2 = {
+    "w/o evolved knowledge": (85.1, 74.6, 12.4),
+    "w/o failure feedback": (79.8, 68.4, 13.2),
+    "w/o soft constraints": (83.3, 76.3, 8.4),
+    "Full method": (94.7, 84.2, 11.1),
+}
+FULL_METHOD = "Full method"
+TABLE2_COLUMNS = ("Configuration", "Runs", "Planning succ. (%)", "CL succ. (%)", "Coll. (%)")
 COLUMNS = ("Method", "Runs", "Succ. (%)", "Gear shifts", "Mean |κ| (1/m)", "Max |dκ/ds| (1/m²)",
            "Pos. err. (m)", "Orie. err. (deg)", "CL succ. (%)", "Coll. (%)")
 NA = "n/a"
@@ -87,10 +105,13 @@ class MethodStats:
 
 
 def method_label(method: str) -> str:
-    """``se-llm-ocp[geometric]`` -> ``SE-LLM-OCP (geometric)``; unknown planners keep their name."""
+    """``se-llm-ocp[geometric]`` -> ``SE-LLM-OCP (geometric)``, ``se-llm-ocp[geometric,no-feedback]``
+    -> ``SE-LLM-OCP (geometric, w/o failure feedback)``; unknown planners keep their name."""
     planner, _, rest = method.partition("[")
     label = LABELS.get(planner, (planner, 0))[0]
-    return f"{label} ({rest.rstrip(']')})" if rest else label
+    if not rest:
+        return label
+    return f"{label} ({', '.join(ABLATIONS.get(part, part) for part in rest.rstrip(']').split(','))})"
 
 
 def method_order(method: str) -> tuple:
@@ -126,6 +147,16 @@ def validated(rec: dict) -> bool:
 def executed(rec: dict) -> bool:
     """Entered execution: a validated run that the closed loop ran to its end."""
     return validated(rec) and rec.get("execution") is not None
+
+
+def is_ablation(rec: dict) -> bool:
+    """A run of a Table II variant (not a full method)."""
+    return bool(rec.get("ablation"))
+
+
+def table1_records(records: Iterable[dict]) -> list[dict]:
+    """The records Table I compares: the full methods, without the ablation variants."""
+    return [r for r in records if not is_ablation(r)]
 
 
 def method_stats(method: str, records: list[dict], group: str = "all") -> MethodStats:
@@ -181,6 +212,27 @@ def families(records: Iterable[dict]) -> list[str]:
 def table1(records: list[dict]) -> list[MethodStats]:
     """Table I rows over all records, one per method."""
     return [method_stats(m, rs) for m, rs in by_method(records).items()]
+
+
+def table2_records(records: Iterable[dict]) -> list[dict]:
+    """The records Table II is made of: SE-LLM-OCP runs, full method and variants; [] when no
+    record is an ablation variant."""
+    se = [r for r in records if r["method"].partition("[")[0] in DECIDER_PLANNERS]
+    return se if any(is_ablation(r) for r in se) else []
+
+
+def ablation_label(rec: dict) -> str:
+    """The paper's Table II row label of a record."""
+    name = rec.get("ablation")
+    return ABLATIONS.get(name, name) if name else FULL_METHOD
+
+
+def table2(records: list[dict]) -> list[MethodStats]:
+    """Table II rows (label = the paper's configuration name): each ablation variant in the
+    paper's order, then the full method; [] when there are no variants."""
+    order = [*ABLATIONS.values(), FULL_METHOD]
+    rows = [replace(method_stats(m, rs), label=ablation_label(rs[0])) for m, rs in by_method(table2_records(records)).items()]
+    return sorted(rows, key=lambda s: (order.index(s.label) if s.label in order else len(ABLATIONS), s.label == FULL_METHOD))
 
 
 def family_tables(records: list[dict]) -> dict[str, list[MethodStats]]:
@@ -262,7 +314,8 @@ def paper_rows() -> list[list[str]]:
 
 
 def table1_markdown(records: list[dict], *, title: str = "Table I", context: str = "") -> str:
-    """The whole ``table1.md`` text."""
+    """The whole ``table1.md`` text (ablation variants left out: they are Table II)."""
+    records = table1_records(records)
     stats = table1(records)
     out = [f"# {title}: planning quality and closed-loop performance", ""]
     if context:
@@ -293,8 +346,14 @@ def table1_markdown(records: list[dict], *, title: str = "Table I", context: str
 
 
 def table1_csv(records: list[dict]) -> str:
-    """CSV text: one row per (group, method), group ``all`` first, then each family."""
-    rows = table1(records) + [s for fs in family_tables(records).values() for s in fs]
+    """CSV text: one row per (group, method), group ``all`` first, then each family (ablation
+    variants left out)."""
+    records = table1_records(records)
+    return stats_csv(table1(records) + [s for fs in family_tables(records).values() for s in fs])
+
+
+def stats_csv(rows: list[MethodStats]) -> str:
+    """CSV text of ``rows``: every :class:`MethodStats` field, full precision, empty = None."""
     buf = io.StringIO()
     fields = list(MethodStats.__dataclass_fields__)
     writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
@@ -304,11 +363,62 @@ def table1_csv(records: list[dict]) -> str:
     return buf.getvalue()
 
 
+TABLE2_NOTE = ("Succ. and CL succ. over all runs; Coll. over runs that entered execution (validated runs), "
+               "counting an obstacle collision or boundary violation once per run; CL columns are n/a without "
+               "--simulate. Counts in parentheses. Each variant removes one component of SE-LLM-OCP, everything else "
+               "held fixed (scenes, decider, attempts, budget, vehicle, controller): w/o evolved knowledge = the empty "
+               "knowledge base instead of --kb; w/o failure feedback = no diagnostics to later attempts, same attempt "
+               "limit; w/o soft constraints = every intermediate endpoint treated as a task goal "
+               "(r = 0, heading tolerance 0, goal weights) instead of its adaptive terminal region. "
+               "Full method = the SE-LLM-OCP row of Table I.")
+
+
+def table2_cells(s: MethodStats) -> list[str]:
+    """The Table II columns of one row as text."""
+    return [s.label, str(s.runs), pct_cell(s.planning_success_pct, s.validated, s.runs),
+            pct_cell(s.closed_loop_success_pct, s.closed_loop_success, s.runs),
+            pct_cell(s.collision_pct, s.collisions, s.executed)]
+
+
+def paper_table2_rows() -> list[list[str]]:
+    return [[label, "", *(f"{v:.1f}" for v in vals)] for label, vals in PAPER_TABLE2.items()]
+
+
+def table2_markdown(records: list[dict], *, context: str = "") -> str:
+    """The whole ``table2.md`` text."""
+    stats = table2(records)
+    out = ["# Table II: component ablations", ""]
+    if context:
+        out += [context, ""]
+    out += [markdown_table(TABLE2_COLUMNS, [table2_cells(s) for s in stats]), "", TABLE2_NOTE, "",
+            "## Planning statuses", ""]
+    labels = {s.method: s.label for s in stats}
+    out += [f"* {labels.get(m, m)}: " + ", ".join(f"{k} {v}" for k, v in c.items())
+            for m, c in status_counts(table2_records(records)).items()]
+    out += ["", "## Cost per run", "", markdown_table(COST_HEADER, cost_rows(stats)), "",
+            "## The paper's Table II (its own 38-scene benchmark, LLM decider; for reference)", "",
+            markdown_table(TABLE2_COLUMNS, paper_table2_rows()), ""]
+    return "\n".join(out)
+
+
+def write_table2(records: list[dict], out: str | Path, *, context: str = "") -> tuple[Path, Path] | None:
+    """Write ``table2.md`` and ``table2.csv`` into ``out`` when ``records`` hold ablation
+    variants; returns their paths, or None (nothing written)."""
+    stats = table2(records)
+    if not stats:
+        return None
+    return _write_pair(out, "table2", table2_markdown(records, context=context), stats_csv(stats))
+
+
 def write_tables(records: list[dict], out: str | Path, *, context: str = "") -> tuple[Path, Path]:
     """Write ``table1.md`` and ``table1.csv`` into ``out``; returns their paths."""
+    return _write_pair(out, "table1", table1_markdown(records, context=context), table1_csv(records))
+
+
+def _write_pair(out: str | Path, stem: str, md_text: str, csv_text: str) -> tuple[Path, Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    md, cs = out / "table1.md", out / "table1.csv"
-    md.write_text(table1_markdown(records, context=context), encoding="utf-8")
-    cs.write_text(table1_csv(records), encoding="utf-8")
+    md, cs = out / f"{stem}.md", out / f"{stem}.csv"
+    md.write_text(md_text, encoding="utf-8")
+    cs.write_text(csv_text, encoding="utf-8")
     return md, cs

@@ -2,7 +2,8 @@
 
 A :class:`RunTask` is everything that determines a run's outcome: scene (id, spec, content
 hash), planner, decider (SE-LLM-OCP only), run index, options (closed loop on/off, attempt limit),
-planning budget and knowledge-base version. :attr:`RunTask.run_key` is a hash of exactly these
+planning budget, knowledge-base version and, for a Table II variant of SE-LLM-OCP, the ablation
+(:data:`ABLATIONS`). :attr:`RunTask.run_key` is a hash of exactly these
 (paths where files are read or written are not part of it), so ``--resume`` recognises a run
 whatever the order or executor, and re-runs it when the scene or a setting changed.
 
@@ -43,6 +44,15 @@ RECORD_FORMAT = "parkmind-bench-record/1"
 DEFAULT_RUNS = 3  # independent runs per scene of a stochastic decider (paper §IV)
 DEFAULT_ATTEMPTS = 3  # planning attempts per run of SE-LLM-OCP (paper §IV)
 DECIDER_PLANNERS = ("se-llm-ocp",)  # planners that take a decider, attempts and a knowledge base
+#: Table II variants of SE-LLM-OCP (one component removed each): name -> the paper's row label,
+#: in the paper's row order. ``no-knowledge`` runs with the empty knowledge base, ``no-feedback``
+#: with ``OnlineOptions(feedback=False)``, ``no-soft-constraints`` with
+#: ``GroundingParams(soft_constraints=False)``.
+ABLATIONS = {
+    "no-knowledge": "w/o evolved knowledge",
+    "no-feedback": "w/o failure feedback",
+    "no-soft-constraints": "w/o soft constraints",
+}
 
 
 @dataclass(frozen=True)
@@ -96,16 +106,25 @@ def decider_class(name: str) -> type:
     raise ConfigError(f"unknown decider {name!r}; choose one of {', '.join(DECIDERS)}")
 
 
-def transcript_name(scene_id: str, run_index: int) -> str:
-    """File name of one run's LLM transcript in ``<out>/transcripts``."""
-    return f"{scene_id}__r{run_index}.jsonl"
+def check_ablations(names) -> None:
+    """ConfigError unless every name is a key of :data:`ABLATIONS`."""
+    unknown = [a for a in names if a not in ABLATIONS]
+    if unknown:
+        raise ConfigError(f"unknown ablation(s) {', '.join(map(str, unknown))}; choose from {', '.join(ABLATIONS)}")
+
+
+def transcript_name(scene_id: str, run_index: int, ablation: str | None = None) -> str:
+    """File name of one run's LLM transcript in ``<out>/transcripts`` (an ablation variant's
+    transcripts carry its name: ``<scene>__<ablation>__r<k>.jsonl``)."""
+    return f"{scene_id}{'__' + ablation if ablation else ''}__r{run_index}.jsonl"
 
 
 @dataclass(frozen=True)
 class RunTask:
     """One run (see the module docstring). ``decider`` and ``attempts`` are None for planners
     without a decider; ``kb_path`` is read in the worker and must have version ``kb_version``;
-    ``transcript_dir`` is where an openai decider writes this run's transcript."""
+    ``transcript_dir`` is where an openai decider writes this run's transcript; ``ablation`` is
+    None (the full method) or a key of :data:`ABLATIONS` (SE-LLM-OCP only)."""
 
     scene_id: str
     scene_spec: str
@@ -119,14 +138,16 @@ class RunTask:
     kb_version: str = field(default_factory=lambda: EMPTY.version)
     kb_path: str | None = None
     transcript_dir: str | None = None
+    ablation: str | None = None
 
     @property
     def options(self) -> dict:
         return {"simulate": self.simulate, "attempts": self.attempts}
 
     def identity(self) -> dict:
-        """What :attr:`run_key` hashes."""
-        return {
+        """What :attr:`run_key` hashes (``ablation`` only when set, so the full method's keys are
+        those of benchmarks recorded before ablations existed)."""
+        d = {
             "scene_id": self.scene_id,
             "scene_hash": self.scene_hash,
             "planner": self.planner,
@@ -136,6 +157,9 @@ class RunTask:
             "budget": float(self.budget),
             "kb_version": self.kb_version,
         }
+        if self.ablation is not None:
+            d["ablation"] = self.ablation
+        return d
 
     @property
     def run_key(self) -> str:
@@ -145,11 +169,12 @@ class RunTask:
 
     @property
     def method(self) -> str:
-        """Row label in the tables: the planner, with the decider for SE-LLM-OCP."""
+        """Row key in the tables: the planner, with the decider (and the ablation, if any) for
+        SE-LLM-OCP, e.g. ``se-llm-ocp[geometric]``, ``se-llm-ocp[geometric,no-feedback]``."""
         if self.decider is None:
             return self.planner
         d = self.decider
-        return f"{self.planner}[{d.name}{':' + d.model if d.model else ''}]"
+        return f"{self.planner}[{d.name}{':' + d.model if d.model else ''}{',' + self.ablation if self.ablation else ''}]"
 
 
 # -- building the planner ------------------------------------------------------------------------
@@ -169,7 +194,8 @@ def resolve_plugin(spec: str):
 
 
 def build_planner(task: RunTask):
-    """The planner of ``task`` (decider, attempt limit and knowledge base for SE-LLM-OCP)."""
+    """The planner of ``task`` (decider, attempt limit, knowledge base and ablation switches for
+    SE-LLM-OCP)."""
     from parkmind.planning import Planner, make_planner
 
     if ":" in task.planner:
@@ -177,12 +203,19 @@ def build_planner(task: RunTask):
         if not isinstance(planner, Planner):
             raise ConfigError(f"planner {task.planner!r} returned {type(planner).__name__}, not a parkmind Planner")
         return planner
+    if task.ablation is not None:
+        check_ablations([task.ablation])
+        if task.planner not in DECIDER_PLANNERS:
+            raise ConfigError(f"ablation {task.ablation!r} applies to {', '.join(DECIDER_PLANNERS)} only, "
+                              f"not to {task.planner!r}")
     if task.planner not in DECIDER_PLANNERS:
         return make_planner(task.planner)
     from parkmind.decision.online import OnlineOptions
+    from parkmind.ocp.grounding import GroundingParams
+    from parkmind.ocp.sequential import PlanOptions
 
     knowledge = EMPTY
-    if task.kb_path is not None:
+    if task.kb_path is not None and task.ablation != "no-knowledge":
         from parkmind.knowledge.store import load_knowledge
 
         knowledge = load_knowledge(task.kb_path)
@@ -190,20 +223,22 @@ def build_planner(task: RunTask):
         raise ConfigError(f"knowledge base {task.kb_path or '(empty)'} has version {knowledge.version}, but this "
                           f"benchmark fixed {task.kb_version}; the knowledge base changed during the benchmark")
     spec = task.decider or DeciderSpec()
-    options = OnlineOptions(max_attempts=task.attempts or DEFAULT_ATTEMPTS)
+    options = OnlineOptions(max_attempts=task.attempts or DEFAULT_ATTEMPTS, feedback=task.ablation != "no-feedback",
+                            plan=PlanOptions(grounding=GroundingParams(
+                                soft_constraints=task.ablation != "no-soft-constraints")))
     if spec.name == "geometric":  # by name: the planner caps the geometric search by the budget
         return make_planner(task.planner, decider="geometric", options=options, knowledge=knowledge)
     from parkmind.decision.registry import make_decider
 
     record = transcript = None
     if spec.name == "openai" and task.transcript_dir is not None:
-        record = Path(task.transcript_dir) / transcript_name(task.scene_id, task.run_index)
+        record = Path(task.transcript_dir) / transcript_name(task.scene_id, task.run_index, task.ablation)
         record.parent.mkdir(parents=True, exist_ok=True)
         record.unlink(missing_ok=True)  # a run interrupted earlier left a partial transcript
     if spec.name == "replay" and spec.transcript is not None:
         transcript = Path(spec.transcript)
         if transcript.is_dir():
-            transcript = transcript / transcript_name(task.scene_id, task.run_index)
+            transcript = transcript / transcript_name(task.scene_id, task.run_index, task.ablation)
     decider = make_decider(spec.name, base_url=spec.base_url, model=spec.model, image=spec.image,
                            record=record, transcript=transcript)
     return make_planner(task.planner, decider=decider, options=options, knowledge=knowledge)
@@ -259,6 +294,7 @@ def new_record(task: RunTask) -> dict:
         "planner": task.planner,
         "decider": None if task.decider is None else asdict(task.decider),
         "run_index": task.run_index,
+        "ablation": task.ablation,
         "options": task.options,
         "budget": float(task.budget),
         "knowledge_version": task.kb_version,

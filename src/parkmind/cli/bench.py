@@ -23,6 +23,15 @@ EXIT_OK, EXIT_CRASHED, EXIT_INTERRUPTED = 0, 1, 130
 DEFAULT_PLANNERS = "hybrid-astar,direct-ocp,ha-ocp,smc-ocp,se-llm-ocp"
 
 
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(p.strip() for p in text.split(",") if p.strip())
+
+
+def _wrote(o) -> str:
+    table2 = "" if o.table2_md is None else f", {o.table2_md}, {o.table2_csv}"
+    return f"wrote {o.table_md}, {o.table_csv}{table2}, {o.report} ({len(o.figures)} figures)"
+
+
 def _run_line(record: dict) -> str:
     cost = (record.get("cost") or {}).get("wall_time")
     what = record.get("outcome")
@@ -80,6 +89,10 @@ def bench_command(
     runs: int = typer.Option(3, "--runs", min=1, help="Runs per scene for a stochastic decider (openai)."),
     attempts: int = typer.Option(3, "--attempts", min=1, help="Planning attempts per se-llm-ocp run."),
     kb: Optional[Path] = typer.Option(None, "--kb", help="Knowledge base JSON (default: empty), fixed for the benchmark."),
+    ablations: str = typer.Option("", "--ablations",
+                                  help="Table II: comma-separated se-llm-ocp variants run besides the full method: "
+                                       "no-knowledge (empty knowledge base; needs --kb), no-feedback, "
+                                       "no-soft-constraints."),
     simulate: bool = typer.Option(False, "--simulate", help="Execute validated plans in closed loop (Stanley-PID)."),
     budget: float = typer.Option(60.0, "--budget", min=0.001, help="Wall-clock planning budget per run [s]."),
     executor: str = typer.Option("local", "--executor", help="local (process pool) or ray."),
@@ -95,13 +108,13 @@ def bench_command(
     retry_crashed: bool = typer.Option(False, "--retry-crashed", help="With --resume: run crashed runs again."),
     figures: bool = typer.Option(True, "--figures/--no-figures", help="Per-scene figures in the report."),
 ) -> None:
-    """Benchmark planners on a suite (paper §IV protocol): records, Table I, figures, report.html."""
+    """Benchmark planners on a suite (paper §IV protocol): records, Table I (and II), figures, report.html."""
     from rich.console import Console
 
     from parkmind.bench import BenchConfig, DeciderSpec, make_executor, run_bench
 
     config = BenchConfig(
-        suite=suite, planners=tuple(p.strip() for p in planners.split(",") if p.strip()),
+        suite=suite, planners=_names(planners), ablations=_names(ablations),
         decider=DeciderSpec(decider, base_url=base_url, model=model, image=image,
                             transcript=None if transcript is None else str(transcript)),
         runs=runs, simulate=simulate, budget=budget, attempts=attempts, kb=None if kb is None else str(kb))
@@ -123,8 +136,7 @@ def bench_command(
                + (f", {t.cl_success} closed-loop successes" if simulate else "")
                + f"; {summary.wall_time:.1f} s")
     if summary.outputs is not None:
-        o = summary.outputs
-        typer.echo(f"wrote {o.table_md}, {o.table_csv}, {o.report} ({len(o.figures)} figures)")
+        typer.echo(_wrote(summary.outputs))
     raise typer.Exit(EXIT_CRASHED if t.crashed else EXIT_OK)
 
 
@@ -132,10 +144,10 @@ def report_command(
     folder: Path = typer.Argument(..., help="A folder written by `parkmind bench --out`."),
     figures: bool = typer.Option(True, "--figures/--no-figures", help="Per-scene figures in the report."),
 ) -> None:
-    """Rebuild table1.md, table1.csv, figures and report.html of FOLDER from its records only."""
+    """Rebuild table1.md, table1.csv (table2.* with ablations), figures and report.html of FOLDER from its records."""
     from parkmind.bench import build_outputs
 
     o = build_outputs(folder, figures=figures)
     if o.truncated:
         typer.echo("note: the last record line was cut off (a run interrupted while writing) and is ignored", err=True)
-    typer.echo(f"{o.records} records: wrote {o.table_md}, {o.table_csv}, {o.report} ({len(o.figures)} figures)")
+    typer.echo(f"{o.records} records: {_wrote(o)}")
