@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from parkmind.decision.geometric import GeometricOptions
 from parkmind.decision.geometric.bridges import bridge_path
-from parkmind.decision.geometric.candidates import CandidateBuilder, arc_poses
+from parkmind.decision.geometric.candidates import Candidate, CandidateBuilder, arc_poses, deduplicate
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.reach import Connector, FreeSpace, HotSpot, point_rect_distance
 from parkmind.geometry import clearances, in_cfree_many
@@ -103,7 +104,35 @@ def test_goal_rollouts_reach_the_goal_in_one_gear():
     # driven forward out of the goal: the goal is reached from there by one reverse segment
     reachable = [conn.reach(c.array, scene.goal.as_array(), -1, 0.0).feasible for c in first]
     assert np.mean(reachable) > 0.8
-    assert all(c.clearance >= o.anchor_margin for c in first)
+    assert all(c.clearance >= (o.swing_margin if c.tight else o.anchor_margin) for c in first)
+
+
+def test_tight_slot_rollouts_stop_close_to_the_blocking_obstacle():
+    """In a tight parallel slot a move out of the goal is blocked after half a metre; the stop
+    ``tight_stop`` before the blocking point keeps the few degrees of heading the move gained
+    (the pose a final forward correction starts from), and deduplication keeps it apart from
+    the ordinary stop 0.2 m away."""
+    scene = builtin_scene("parallel-05")
+    free = FreeSpace(scene)
+    goal = scene.goal.as_array()
+    tight_on = CandidateBuilder(scene, free, GeometricOptions()).tree(goal, "goal", gears=(-1,), depth=1)
+    tight_off = CandidateBuilder(scene, free, GeometricOptions(tight_stop=0.0)).tree(goal, "goal", gears=(-1,), depth=1)
+    tight = [c for c in tight_on if c.tight]
+    assert tight and not any(c.tight for c in tight_off)
+    turned = max(tight, key=lambda c: abs(c.pose[2] - goal[2]))
+    assert math.degrees(abs(turned.pose[2] - goal[2])) >= 5.0
+    assert GeometricOptions().swing_margin <= turned.clearance < GeometricOptions().anchor_margin
+    kept = deduplicate(tight_on)
+    assert turned in kept
+
+
+def test_deduplication_is_finer_for_tight_stops():
+    base = Candidate((0.0, 0.0, 0.0), "goal", 0.2, 1.0)
+    near = Candidate((0.2, 0.0, math.radians(6.0)), "goal", 0.06, 1.0)
+    assert deduplicate([base, near]) == [base]
+    tight = replace(near, tight=True)
+    assert deduplicate([base, tight]) == [base, tight]
+    assert deduplicate([base, replace(tight, pose=(0.1, 0.0, math.radians(2.0)))]) == [base]
 
 
 def test_bridge_cusps_split_a_reeds_shepp_path_into_single_gear_pieces():

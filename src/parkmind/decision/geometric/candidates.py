@@ -44,6 +44,8 @@ HEADING_WEIGHT = 2.0  # [m/rad] heading part of the pose distance used to spread
 SWING_MIN_HALF = 1.0  # [m] a back-and-forth move also offers its halfway pose when that is this far out
 DEDUP_POSITION = 0.30  # [m] candidates closer than this ...
 DEDUP_HEADING = math.radians(8.0)  # [rad] ... and with headings closer than this are merged
+TIGHT_DEDUP = 0.5  # [-] ... (this fraction of both, where one is a stop close to an obstacle: in a tight
+# slot a few degrees of heading at the end of a move decide whether the next move fits)
 OPEN_DEDUP_POSITION = 1.0  # [m] open-area poses: spread at least this far apart ...
 OPEN_DEDUP_HEADING = math.radians(25.0)  # [rad] ... or differ by this much in heading
 
@@ -61,6 +63,7 @@ class Candidate:
     note: str = ""  # how it was made, in words
     gear: int = 0  # gear of the last move that made it (as driven out of the root)
     travel: float = 0.0  # [m] rough cost of reaching it from the root (lengths + gear changes)
+    tight: bool = False  # a "drive until blocked" stop taken only ``tight_stop`` before the blocking point
 
     @property
     def array(self) -> np.ndarray:
@@ -140,11 +143,16 @@ class CandidateBuilder:
             dth = np.abs(arc[:, 2] - arc[0, 2])
             marks = np.arange(o.rollout_keep_every, dth[-1] + 1e-9, o.rollout_keep_every)
             keep = sorted({int(i) for i in np.searchsorted(dth, marks) if i < n})
+        tight = None
         if n < len(full):  # blocked: keep the pose BACKOFF before the blocking point
             back = int(round(BACKOFF / o.rollout_step))
             if n - 1 - back > 0:
                 keep.append(n - 1 - back)
             keep = [i for i in keep if i <= n - 1 - back]
+            if o.tight_stop > 0.0:  # and the one close to it
+                tight = n - 1 - int(round(o.tight_stop / o.rollout_step))
+                if tight > max(n - 1 - back, 0):
+                    keep.append(tight)
         else:
             keep.append(n - 1)
         side = "left" if kappa * direction > 0 else "right"
@@ -159,7 +167,7 @@ class CandidateBuilder:
                 lock = "full lock" if abs(kappa) >= 0.99 * self.kmax else f"{abs(kappa) / self.kmax:.0%} lock"
                 note = (f"{gear} {straight:.1f} m straight, then {turn:.0f} deg {side} at {lock}" if straight > 0
                         else f"{gear} {turn:.0f} deg {side} at {lock}")
-            out.append((arc[i].copy(), note))
+            out.append((arc[i].copy(), note + (", close to the obstacle" if i == tight else ""), i == tight))
         return out
 
     def _swing(self, root: np.ndarray, direction: int, kappa: float, relief: float):
@@ -177,10 +185,14 @@ class CandidateBuilder:
         gear = "forward" if direction > 0 else "reverse"
         side = "straight" if kappa == 0.0 else ("left" if kappa * direction > 0 else "right")
         step = length / (len(arc) - 1)
-        out = [(arc[i].copy(), f"{gear} {i * step:.1f} m {side}", i * step)]
+        out = [(arc[i].copy(), f"{gear} {i * step:.1f} m {side}", i * step, False)]
+        if n < len(arc) and o.tight_stop > 0.0:  # also the stop close to the blocking point
+            j = n - 1 - int(round(o.tight_stop / o.swing_step))
+            if (j - i) * step >= 0.5 * o.tight_stop:
+                out.append((arc[j].copy(), f"{gear} {j * step:.1f} m {side}, close to the obstacle", j * step, True))
         half = i // 2
         if half * step >= SWING_MIN_HALF and abs(kappa) >= 0.99 * self.kmax:
-            out.append((arc[half].copy(), f"{gear} {half * step:.1f} m {side}", half * step))
+            out.append((arc[half].copy(), f"{gear} {half * step:.1f} m {side}", half * step, False))
         return out
 
     def tree(self, root, source: str, gears=(1, -1), depth: int = 1, rank=None) -> list[Candidate]:
@@ -198,9 +210,9 @@ class CandidateBuilder:
                 for kappa in kappas:
                     if kappa == 0.0 and straight > 0.0:
                         continue
-                    for pose, note in self._rollout(root, gear, straight, kappa, relief):
+                    for pose, note, tight in self._rollout(root, gear, straight, kappa, relief):
                         c = self.make(pose, source, 1, gear, note, gear)
-                        out.append(replace(c, travel=float(np.hypot(*(pose[:2] - root[:2])))))
+                        out.append(replace(c, travel=float(np.hypot(*(pose[:2] - root[:2]))), tight=tight))
         frontier = list(out)
         # curvatures whose arcs are exactly the segment OCP's Dubins guesses (radius factors x R_min)
         swing_kappas = [0.0] + [sgn * self.kmax / f for f in o.radius_factors[:2] for sgn in (1.0, -1.0)]
@@ -218,13 +230,13 @@ class CandidateBuilder:
                 # same gear (a stop, then on: S-curves and corridor turns) straight or at full lock
                 moves = [(-c.gear, k) for k in swing_kappas] + [(c.gear, k) for k in swing_kappas[:3]]
                 for gear, kappa in moves:
-                    for pose, note, length in self._swing(c.array, gear, kappa, 0.0):
+                    for pose, note, length, tight in self._swing(c.array, gear, kappa, 0.0):
                         child = self.make(pose, source, level, c.root_gear, f"{c.note}; {note}", gear)
                         cost = length + (o.gear_change_cost if gear != c.gear else o.segment_cost)
-                        nxt.append(replace(child, travel=c.travel + cost))
+                        nxt.append(replace(child, travel=c.travel + cost, tight=tight))
             out.extend(nxt)
             frontier = nxt
-        return [c for c in out if c.clearance >= (o.anchor_margin if c.depth == 1 else o.swing_margin)]
+        return [c for c in out if c.clearance >= (o.anchor_margin if c.depth == 1 and not c.tight else o.swing_margin)]
 
     def make(self, pose, source: str, depth: int = 0, root_gear: int = 0, note: str = "", gear: int = 0) -> Candidate:
         """A candidate at ``pose`` with its clearance and openness measured."""
@@ -325,11 +337,13 @@ def _pose_distance(p: np.ndarray, q: np.ndarray) -> float:
 
 
 def deduplicate(cands: list[Candidate]) -> list[Candidate]:
-    """Drop candidates within :data:`DEDUP_POSITION` and :data:`DEDUP_HEADING` of an earlier one."""
+    """Drop candidates within :data:`DEDUP_POSITION` and :data:`DEDUP_HEADING` of an earlier one
+    (:data:`TIGHT_DEDUP` times those where either is a ``tight`` stop)."""
     out: list[Candidate] = []
     if not cands:
         return out
     arr = np.array([c.pose for c in cands])
+    tight = np.array([c.tight for c in cands])
     taken = np.zeros(len(cands), dtype=bool)
     for i, c in enumerate(cands):
         if taken[i]:
@@ -337,5 +351,6 @@ def deduplicate(cands: list[Candidate]) -> list[Candidate]:
         out.append(c)
         d = np.hypot(arr[:, 0] - arr[i, 0], arr[:, 1] - arr[i, 1])
         h = np.abs(wrap_angle(arr[:, 2] - arr[i, 2]))
-        taken |= (d < DEDUP_POSITION) & (h < DEDUP_HEADING)
+        scale = np.where(tight | c.tight, TIGHT_DEDUP, 1.0)  # stops close to an obstacle: finer
+        taken |= (d < scale * DEDUP_POSITION) & (h < scale * DEDUP_HEADING)
     return out

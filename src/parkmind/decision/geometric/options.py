@@ -38,6 +38,7 @@ class GeometricOptions:
     rollout_keep_every: float = math.radians(15.0)  # [rad] heading change between kept rollout poses
     swing_depth: int = 5  # levels of the goal-side (unparking) tree: rollouts + back-and-forth
     swing_margin: float = 0.05  # [m] footprint clearance kept by back-and-forth moves (confined goals)
+    tight_stop: float = 0.10  # [m] "drive until blocked" also stops this close before the blocking point (0: off)
     swing_step: float = 0.08  # [m] sampling of back-and-forth moves
     swing_beam: int = 10  # nodes expanded per level of the back-and-forth trees
     start_depth: int = 4  # levels of the start-side tree (rollouts + back-and-forth)
