@@ -81,3 +81,23 @@ def test_closing_the_iterator_stops_the_pool(small_suite, monkeypatch):
     assert next(it)["outcome"] == "validated"
     it.close()  # what Ctrl-C in run_bench does: no more records, the workers are terminated
     assert len(stopped) == 1 and stopped[0] and not any(stopped[0])
+
+
+def test_forkserver_preload_covers_the_run_code_and_not_matplotlib():
+    """Workers fork from a server that imported every module a run uses (so a sweep runs the
+    code it started with), and none of them pulls in matplotlib (figures are drawn by the main
+    process)."""
+    import subprocess
+    import sys
+
+    from parkmind.bench.executors import PRELOAD
+
+    code = ("import importlib, sys\n"
+            f"for m in {PRELOAD!r}: importlib.import_module(m)\n"
+            "need = ['parkmind.decision.geometric.decider', 'parkmind.ocp.segment', 'parkmind.ocp.sequential',\n"
+            "        'parkmind.validation.validator', 'parkmind.search.hybrid_astar', 'parkmind.decision.llm']\n"
+            "missing = [m for m in need if m not in sys.modules]\n"
+            "assert not missing, missing\n"
+            "assert 'matplotlib' not in sys.modules\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr

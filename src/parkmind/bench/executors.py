@@ -8,8 +8,9 @@ identical across executors apart from :data:`parkmind.bench.records.VOLATILE_FIE
 * :class:`InlineExecutor`: runs in the calling process, one after the other (debugging,
   ``--workers 0``).
 * :class:`LocalExecutor`: a :class:`concurrent.futures.ProcessPoolExecutor` with ``workers``
-  processes (default ``os.cpu_count()``) from a ``forkserver`` that has the planners imported
-  already, so a new worker costs a fork, not an interpreter start. With ``fresh_workers``
+  processes (default ``os.cpu_count()``) from a ``forkserver`` that has the planners, deciders
+  and OCP modules imported already (:data:`PRELOAD`), so a new worker costs a fork, not an
+  interpreter start, and every run of a sweep runs the code the sweep started with. With ``fresh_workers``
   (default) every run gets a fresh process (``max_tasks_per_child=1``): each run pays its own
   NLP builds (the OCP layer caches built NLPs per process), its memory peak and time do not
   depend on which runs happened to precede it in the same worker, and a worker cannot grow to
@@ -40,7 +41,12 @@ from parkmind.errors import ConfigError
 
 EXECUTORS = ("local", "ray")
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-PRELOAD = ["parkmind.bench.tasks", "parkmind.planning", "parkmind.control", "parkmind.io"]
+# imported once in the forkserver: every planner, decider, OCP and validation module a run may use,
+# so a run pays a fork rather than imports, and a sweep runs the code as it was when it started
+# (a module imported lazily in a worker would be read from the source tree as it is by then)
+PRELOAD = ["parkmind.bench.tasks", "parkmind.planning", "parkmind.control", "parkmind.io",
+           "parkmind.decision.online", "parkmind.decision.geometric", "parkmind.decision.llm",
+           "parkmind.knowledge", "parkmind.validation"]
 MAX_BREAKS = 3  # a run caught in this many pool breakages is recorded as crashed even if not seen starting
 RAY_MISSING = "--executor ray needs Ray, an optional dependency: pip install 'parkmind[ray]'"
 
