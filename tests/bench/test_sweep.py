@@ -62,6 +62,21 @@ def test_resume_after_a_kill_runs_only_the_unfinished(tmp_path):
     assert sorted(p.name for p in (out / "scenes").iterdir()) == sorted(f"{s}.json" for s in SMALL_SUITE.split(","))
 
 
+def test_a_folder_in_use_by_another_bench_is_refused(tmp_path):
+    """A second bench on a folder that one is still writing (e.g. --resume while the
+    interrupted run goes on) is a ConfigError; once the first ends, the folder is free."""
+    from parkmind.bench.sweep import folder_lock
+
+    out = tmp_path / "b"
+    ex = CountingExecutor()
+    with folder_lock(out):
+        with pytest.raises(ConfigError, match="in use by another parkmind bench \\(pid"):
+            run_bench(_config(), out, executor=ex, resume=True, report=False)
+    assert ex.ran == [] and not (out / RECORDS_FILE).exists()
+    summary = run_bench(_config(), out, executor=InlineExecutor(), report=False)
+    assert summary.tally.done == 3
+
+
 def test_a_raising_run_is_recorded_and_the_sweep_goes_on(tmp_path, fake_planners):
     seen = []
     summary = run_bench(_config(planners=(f"{fake_planners}:raising",)), tmp_path / "b", executor=LocalExecutor(2),

@@ -31,8 +31,9 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import math
+import os
 import time
-from contextlib import closing
+from contextlib import closing, contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -278,22 +279,59 @@ def run_bench(
     kb_version, kb_path = _knowledge(config)
     if "no-knowledge" in config.ablations and kb_version == EMPTY.version:
         raise ConfigError(f"{NO_KNOWLEDGE_NEEDS_KB} ({config.kb} has no entries)")
-    _prepare_folder(out, config, entries, kb_version, executor, resume)
-    tasks = build_tasks(config, entries, kb_version=kb_version, kb_path=kb_path, out=out)
-    existing = read_records(out / RECORDS_FILE)
-    done = {r["run_key"]: r for r in existing.records if not (retry_crashed and r.get("outcome") == "crashed")}
-    todo = [t for t in tasks if t.run_key not in done]
-    tally = Tally(total=len(tasks), skipped=len(tasks) - len(todo))
-    for t in tasks:
-        if t.run_key in done:
-            tally.add(done[t.run_key])
-    if progress is not None:
-        progress(tally, None)
-    with RecordWriter(out / RECORDS_FILE) as writer, closing(executor.run(todo)) as records:
-        for record in records:
-            writer.append(record)
-            tally.add(record)
-            if progress is not None:
-                progress(tally, record)
-    outputs = build_outputs(out, figures=figures) if report else None
+    with folder_lock(out):
+        _prepare_folder(out, config, entries, kb_version, executor, resume)
+        tasks = build_tasks(config, entries, kb_version=kb_version, kb_path=kb_path, out=out)
+        existing = read_records(out / RECORDS_FILE)
+        done = {r["run_key"]: r for r in existing.records if not (retry_crashed and r.get("outcome") == "crashed")}
+        todo = [t for t in tasks if t.run_key not in done]
+        tally = Tally(total=len(tasks), skipped=len(tasks) - len(todo))
+        for t in tasks:
+            if t.run_key in done:
+                tally.add(done[t.run_key])
+        if progress is not None:
+            progress(tally, None)
+        with RecordWriter(out / RECORDS_FILE) as writer, closing(executor.run(todo)) as records:
+            for record in records:
+                writer.append(record)
+                tally.add(record)
+                if progress is not None:
+                    progress(tally, record)
+        outputs = build_outputs(out, figures=figures) if report else None
     return BenchSummary(out, tally, outputs, time.perf_counter() - t0, executor.describe())
+
+
+LOCK_FILE = ".bench.lock"
+
+
+@contextmanager
+def folder_lock(out: Path):
+    """Hold an exclusive lock on ``out`` for one benchmark (``flock`` on ``out/.bench.lock``,
+    released when the process ends, however it ends): a second ``parkmind bench`` on the same
+    folder -- e.g. a ``--resume`` while the interrupted one still runs -- is a ConfigError, not
+    two writers appending to one records.jsonl. Where ``fcntl`` is missing (Windows) there is
+    no lock."""
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    with open(out / LOCK_FILE, "a+", encoding="utf-8") as fh:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise ConfigError(f"{out} is in use by another parkmind bench ({holder}); wait for it to finish "
+                              "(or stop it), or choose another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()}\n")
+        fh.flush()
+        try:
+            yield
+        finally:
+            fh.seek(0)
+            fh.truncate()
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
