@@ -219,7 +219,6 @@ def _prepare_folder(out: Path, config: BenchConfig, entries: list[SceneEntry], k
         raise ConfigError(f"{out} holds a benchmark with other settings ({', '.join(diff)} differ); --resume needs "
                           "the same suite, decider, runs, --simulate, budget, attempts and knowledge base "
                           "(planners and ablations may be added), or choose another --out")
-    out.mkdir(parents=True, exist_ok=True)
     old = (manifest or {}).get("config", {})
     cfg = asdict(config)
     for added in ("planners", "ablations"):  # may be added on resume: the manifest lists all so far

@@ -25,8 +25,6 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from parkmind.search.reeds_shepp import reeds_shepp_length
-
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
@@ -35,7 +33,7 @@ from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph
+from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph, rs_distance
 from parkmind.decision.geometric.planner import Planner
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
@@ -105,7 +103,7 @@ class GeometricDecider(Decider):
                                           dubins.shortest(poses, end[None], r_min)[0])
                     rows.append(np.maximum(one_gear, walls))
                 if o.tree_rank in ("both", "reeds_shepp"):
-                    multi_gear = np.array([reeds_shepp_length(p, end, r_min) for p in poses])
+                    multi_gear = rs_distance(end, poses, r_min)  # symmetric: end -> pose = pose -> end
                     rows.append(np.maximum(multi_gear, walls))
                 return np.array(rows)
             return rank
