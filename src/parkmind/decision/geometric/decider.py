@@ -28,6 +28,7 @@ import numpy as np
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
+from parkmind.decision.geometric.maneuver import ManeuverSearch, multi_point_turns
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
@@ -117,11 +118,16 @@ class GeometricDecider(Decider):
         sources = [scene.start.as_array()] + [c.array for c in start_side + open_area]
         targets = [scene.goal.as_array()] + [c.array for c in goal_side]
         bridge = rs_bridges(builder, free, sources, targets, o.edge_margin, o.bridge_pairs, o.swing_margin)
-        cands = deduplicate(goal_side[: o.max_goal_side] + bridge + start_side[: o.max_start_side] + open_area)
+        connector = Connector(free, o.radius_factors, o.sample_spacing, o.hermite)
+        # multi-point turns: chains of stops out of either end that join the other side
+        turns: list = []
+        if o.maneuver_budget > 0:
+            turns = multi_point_turns(ManeuverSearch(builder, connector, o), scene, ground, from_start,
+                                      np.array(sources[: 1 + len(start_side)]), np.array(targets))
+        cands = deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side] + open_area)
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
         graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
-        connector = Connector(free, o.radius_factors, o.sample_spacing, o.hermite)
         # "beyond the goal" (knowledge tag stage:far_side): along the start heading if it points
         # towards the goal, else along start -> goal
         heading = np.array([math.cos(scene.start.theta), math.sin(scene.start.theta)])
@@ -130,7 +136,7 @@ class GeometricDecider(Decider):
             axis = heading
         else:
             axis = chord / np.hypot(*chord)
-        counts = {k: sum(c.source == k for c in cands) for k in ("goal", "start", "open", "bridge")}
+        counts = {k: sum(c.source.startswith(k) for c in cands) for k in ("goal", "start", "open", "bridge", "maneuver")}
         model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
                            time.perf_counter() - t0, from_start)
         self._models[scene] = model
@@ -159,7 +165,8 @@ class GeometricDecider(Decider):
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
-                 f"{m.counts['start']}, open area {m.counts['open']}, Reeds-Shepp cusps {m.counts['bridge']}) + "
+                 f"{m.counts['start']}, open area {m.counts['open']}, Reeds-Shepp cusps {m.counts['bridge']}, multi-point "
+                 f"turns {m.counts['maneuver']}) + "
                  f"{len(rev.extra)} revised; model built in {m.build_time:.2f} s", *tried]
         notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
         notes += [f"revision: {n}" for n in rev.notes]

@@ -83,6 +83,14 @@ def segment_rationales(scene: Scene, graph: Graph, plan: CandidatePlan, clearanc
                         f"({node.note}; clearance {clear:.2f} m): the goal region only allows short back-and-forth moves")
             elif node.source == "start":
                 text = f"{mode} out of the start ({node.note}) to a pose with clearance {clear:.2f} m"
+            elif node.source == "maneuver":
+                text = (f"{mode} to stop {node.depth} of a multi-point turn out of the start ({node.note}; clearance "
+                        f"{clear:.2f} m): each stop is where the move before it ends, so every move is one sweep")
+            elif node.source == "maneuver-goal":
+                text = (f"{mode} to stop {node.depth} of a multi-point turn out of the goal, read backwards "
+                        f"({node.note}; clearance {clear:.2f} m): the goal region only allows short back-and-forth moves")
+            elif node.source == "bridge":
+                text = f"{mode} to a gear-change pose of a collision-free Reeds-Shepp maneuver ({node.note}; clearance {clear:.2f} m)"
             elif node.source == "shifted":
                 text = f"{mode} to a revised staging pose, {node.note} (clearance {clear:.2f} m)"
             else:

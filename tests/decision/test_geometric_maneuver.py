@@ -1,0 +1,110 @@
+"""The multi-point-turn search of the geometric decider (parkmind.decision.geometric.maneuver)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from parkmind.decision.base import DecisionContext
+from parkmind.decision.geometric import GeometricDecider, GeometricOptions
+from parkmind.decision.geometric.candidates import CandidateBuilder
+from parkmind.decision.geometric.heuristic import GoalDistance
+from parkmind.decision.geometric.maneuver import JOIN_MARGIN, MIN_MOVE, ManeuverSearch, multi_point_turns
+from parkmind.decision.geometric.reach import Connector, FreeSpace
+from parkmind.geometry import clearances
+from parkmind.scene.builtin import builtin_scene
+from parkmind.scene.pose import wrap_angle
+
+OPTIONS = GeometricOptions()
+
+
+@pytest.fixture(scope="module")
+def dead_end():
+    scene = builtin_scene("dead-end-01")
+    free = FreeSpace(scene, OPTIONS.sdf_resolution)
+    builder = CandidateBuilder(scene, free, OPTIONS)
+    connector = Connector(free, OPTIONS.radius_factors, OPTIONS.sample_spacing, OPTIONS.hermite)  # as the decider's
+    search = ManeuverSearch(builder, connector, OPTIONS)
+    return scene, free, search
+
+
+def _on_a_move(search, pose, parent, gear, relief) -> bool:
+    """Whether ``pose`` is one of the stops of a move out of ``parent`` in ``gear``."""
+    stops = np.array([p for p, _, _ in search.moves(parent, gear, relief)])
+    return bool(np.any((np.hypot(*(stops[:, :2] - pose[:2]).T) < 1e-9) & (np.abs(stops[:, 2] - pose[2]) < 1e-9)))
+
+
+def test_the_stops_of_a_move_are_driven_clear_of_the_scene(dead_end):
+    scene, _, search = dead_end
+    start = scene.start.as_array()
+    for gear in (1, -1):
+        for pose, length, note in search.moves(start, gear, 1.0):
+            assert length >= MIN_MOVE
+            assert clearances(scene, pose[None])[0] >= OPTIONS.swing_margin - 0.02  # SDF/exact tolerance
+            assert note.startswith("forward" if gear > 0 else "reverse")
+    # from the start of the dead end, full lock either way is blocked within a few metres; the
+    # straight ahead reaches the end wall: every forward move stops before it
+    forward = search.moves(start, 1, 1.0)
+    assert forward and max(p[0] for p, _, _ in forward) < 0.0  # the end wall is at x = 0
+    # a stop on a constant-curvature move lies on the circle of that curvature
+    turned = [p for p, _, n in forward if "left at 100% lock" in n and "straight" not in n]
+    assert turned
+    r = scene.vehicle.min_turning_radius
+    center = start[:2] + r * np.array([-math.sin(start[2]), math.cos(start[2])])
+    for p in turned:
+        assert math.hypot(p[0] - center[0], p[1] - center[1]) == pytest.approx(r, abs=1e-6)
+
+
+def test_the_tree_is_a_chain_of_moves_and_joins_the_goal_tree(dead_end):
+    scene, free, search = dead_end
+    goal, start = scene.goal.as_array(), scene.start.as_array()
+    to_goal, to_start = GoalDistance(free, goal[:2]), GoalDistance(free, start[:2])
+    back = search.grow(goal, start, to_start, start[None], 300, 6)
+    targets = np.vstack([goal[None], np.array(back.poses[1:])])
+    fwd = search.grow(start, goal, to_goal, targets, 300, 6)
+    # every node is a stop of a move out of its parent, in the gear recorded for it
+    for tree in (fwd, back):
+        for node in range(1, len(tree.poses), max(1, len(tree.poses) // 40)):
+            parent = tree.parent[node]
+            relief = 1.0 if parent == 0 else 0.0  # near the root only C_free is required
+            assert _on_a_move(search, tree.poses[node], tree.poses[parent], tree.gear[node], relief)
+            assert tree.depth[node] == tree.depth[parent] + 1 <= OPTIONS.max_segments - 2
+    # the turn-around in the dead end is found: the forward tree meets the goal tree, and the
+    # meeting connection is a single-gear guess that keeps the join margin
+    assert fwd.joined
+    conn = search.c
+    for node, k in fwd.joined:
+        a, b = fwd.poses[node], targets[k]
+        assert any(conn.reach(a, b, d, JOIN_MARGIN).feasible for d in (1, -1))
+        assert len(fwd.chain(node)) >= 2  # not a one-move shortcut: dead-end-01 needs a multi-point turn
+    assert fwd.expansions <= 300
+
+
+def test_multi_point_turn_candidates_are_deterministic_and_chained(dead_end):
+    scene, free, search = dead_end
+    goal, start = scene.goal.as_array(), scene.start.as_array()
+    args = (search, scene, GoalDistance(free, goal[:2]), GoalDistance(free, start[:2]), start[None], goal[None])
+    a, b = multi_point_turns(*args), multi_point_turns(*args)
+    assert a and [c.pose for c in a] == [c.pose for c in b]
+    assert {c.source for c in a} <= {"maneuver", "maneuver-goal"}
+    assert all(c.clearance >= OPTIONS.swing_margin for c in a)
+    assert all(abs(wrap_angle(c.pose[2])) <= math.pi for c in a)
+
+
+def test_the_decider_plans_the_dead_end_turn_through_them():
+    scene = builtin_scene("dead-end-01")
+    ctx = DecisionContext(attempt=1, max_attempts=3)
+    decider = GeometricDecider()
+    p = decider.propose(scene, ctx)
+    assert p.plan is not None and len(p.plan.segments) >= 4
+    assert decider.model(scene).counts["maneuver"] > 0
+    used = [s for s in p.plan.segments[:-1] if "multi-point turn" in s.rationale]
+    assert used  # the staging poses of the turn come from the search
+    cost = float(re.search(r"cost ([0-9.]+) m", next(n for n in p.notes if n.startswith("chosen"))).group(1))
+    # without them the cheapest plan through the other candidates needs guesses that overlap
+    # the scene (priced 40 m per metre of overlap), with them it does not
+    assert cost < 200.0
+    assert GeometricDecider(maneuver_budget=0).model(scene).counts["maneuver"] == 0
