@@ -43,7 +43,8 @@ CELL = 0.25  # [m] stops closer than this ...
 CELL_HEADING = math.radians(6.0)  # [rad] ... and with headings closer than this are one node
 JOIN_TRIES = 3  # [-] exact tests of the shortest screened connections per expanded node
 JOIN_RADIUS = 12.0  # [m] targets farther than this (straight-line) are not tried (a join is a short move)
-JOIN_MARGIN = 0.02  # [m] clearance a joining guess keeps (below edge_margin: the planner prices the rest)
+JOIN_MARGIN = 0.02  # [m] clearance a weak join keeps (below edge_margin: the planner prices the rest)
+WEAK_FACTOR = 3  # [-] the search stops at ``chains`` strong joins or this many times as many joins
 MIN_MOVE = 0.30  # [m] shorter moves are not stops (fragile)
 STEP = 0.15  # [m] footprint sampling along a move (the stops are this precise)
 STRAIGHTS = (0.0, 1.5, 3.5)  # [m] a move may start with a straight of this length, then the arc
@@ -58,7 +59,8 @@ class Tree:
     gear: list
     notes: list
     depth: list
-    joined: list = field(default_factory=list)  # (node, target index)
+    joined: list = field(default_factory=list)  # (node, target index), strong joins first
+    strong: int = 0  # joins that keep edge_margin
     expansions: int = 0
     bound: np.ndarray | None = None  # [m] lower bound to the other end, per node
 
@@ -69,6 +71,13 @@ class Tree:
         self.notes.append(note)
         self.depth.append(self.depth[parent] + 1)
         return len(self.poses) - 1
+
+    def join(self, node: int, target: int, strong: bool) -> None:
+        if strong:
+            self.joined.insert(self.strong, (node, target))
+            self.strong += 1
+        else:
+            self.joined.append((node, target))
 
     def chain(self, node: int) -> list[int]:
         """Nodes from the root's first child to ``node``."""
@@ -163,13 +172,13 @@ class ManeuverSearch:
         heap = [(0.0, 0)]
         expansions = 0
         best_h = math.inf
-        while heap and expansions < budget and len(t.joined) < chains:
+        while heap and expansions < budget and t.strong < chains and len(t.joined) < WEAK_FACTOR * chains:
             _, i = heapq.heappop(heap)
             expansions += 1
             if i != 0:
                 k = self._joins(t.poses[i], t.gear[i], targets)
                 if k is not None:
-                    t.joined.append((i, k))
+                    t.join(i, *k)
                     continue
             if t.depth[i] >= o.max_segments - 2:
                 continue
@@ -194,7 +203,7 @@ class ManeuverSearch:
                     best_h = float(hk)
                     k = self._joins(pose, g, targets)
                     if k is not None:
-                        t.joined.append((new, k))
+                        t.join(new, *k)
                         continue
                 heapq.heappush(heap, (tr + MANEUVER_WEIGHT * float(hk), new))
         t.expansions = expansions
@@ -223,18 +232,22 @@ class ManeuverSearch:
                     out.append(c)
         return out
 
-    def _joins(self, pose: np.ndarray, gear: int, targets: np.ndarray) -> int | None:
-        """The target that one single-gear connection from ``pose`` reaches with ``JOIN_MARGIN``
-        (the shortest screened ones are tested exactly), or None."""
+    def _joins(self, pose: np.ndarray, gear: int, targets: np.ndarray) -> tuple[int, bool] | None:
+        """``(target, strong)``: a target that one single-gear connection from ``pose`` reaches
+        keeping ``edge_margin`` (strong), else ``JOIN_MARGIN`` (the shortest screened ones are
+        tested exactly); None if neither."""
         near = np.flatnonzero(np.hypot(targets[:, 0] - pose[0], targets[:, 1] - pose[1]) <= JOIN_RADIUS)
         if len(near) == 0:
             return None
+        weak = None
         for d in (-gear, gear):
             passes, length, _, _ = self.c.screen(pose, targets[near], d > 0, JOIN_RADIUS * 1.5)
             for k in np.flatnonzero(passes)[np.argsort(length[passes], kind="stable")][:JOIN_TRIES]:
-                if self.c.reach(pose, targets[near[k]], d, JOIN_MARGIN).feasible:
-                    return int(near[k])
-        return None
+                if self.c.reach(pose, targets[near[k]], d, self.o.edge_margin).feasible:
+                    return int(near[k]), True
+                if weak is None and self.c.reach(pose, targets[near[k]], d, JOIN_MARGIN).feasible:
+                    weak = int(near[k])
+        return None if weak is None else (weak, False)
 
     @staticmethod
     def _cell(pose: np.ndarray) -> tuple:
