@@ -108,3 +108,18 @@ def test_the_decider_plans_the_dead_end_turn_through_them():
     # the scene (priced 40 m per metre of overlap), with them it does not
     assert cost < 200.0
     assert GeometricDecider(maneuver_budget=0).model(scene).counts["maneuver"] == 0
+
+
+def test_the_budget_is_extended_only_while_nothing_joins(dead_end):
+    scene, free, search = dead_end
+    start, goal = scene.start.as_array(), scene.goal.as_array()
+    field = GoalDistance(free, goal[:2])
+    nowhere = np.array([[1.0e3, 1.0e3, 0.0]])  # beyond every join radius
+    t = search.grow(start, goal, field, nowhere, 20, 6, extended=45)
+    assert not t.joined and t.expansions == 45
+    t = search.grow(start, goal, field, nowhere, 20, 6)
+    assert t.expansions == 20
+    # a target next to the start joins at once: the search ends within the plain budget
+    ahead = start + np.array([2.0, 0.0, 0.0])
+    t = search.grow(start, goal, field, ahead[None], 20, 1, extended=45)
+    assert t.strong == 1 and t.expansions <= 20

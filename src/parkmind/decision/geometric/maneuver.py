@@ -157,9 +157,10 @@ class ManeuverSearch:
         return out
 
     def grow(self, root: np.ndarray, end: np.ndarray, field: GoalDistance, targets: np.ndarray,
-             budget: int, chains: int) -> "Tree":
+             budget: int, chains: int, extended: int = 0) -> "Tree":
         """Best-first tree of stops out of ``root`` until ``chains`` nodes join ``targets`` ``(M, 3)``
-        (poses that reach ``end`` by construction, ``end`` among them) or ``budget`` expansions."""
+        (poses that reach ``end`` by construction, ``end`` among them) or ``budget`` expansions
+        (``extended`` while nothing has joined yet)."""
         o = self.o
         r_min = self.b.scene.vehicle.min_turning_radius
 
@@ -172,7 +173,8 @@ class ManeuverSearch:
         heap = [(0.0, 0)]
         expansions = 0
         best_h = math.inf
-        while heap and expansions < budget and t.strong < chains and len(t.joined) < WEAK_FACTOR * chains:
+        while (heap and t.strong < chains and len(t.joined) < WEAK_FACTOR * chains
+               and (expansions < budget or (not t.joined and expansions < extended))):
             _, i = heapq.heappop(heap)
             expansions += 1
             if i != 0:
@@ -262,9 +264,9 @@ def multi_point_turns(search: ManeuverSearch, scene, to_goal: GoalDistance, to_s
     along its chain); a start stop that joins a goal stop brings that stop's chain along."""
     o = search.o
     start, goal = scene.start.as_array(), scene.goal.as_array()
-    back = search.grow(goal, start, to_start, start_side, o.maneuver_budget, o.maneuver_chains)
+    back = search.grow(goal, start, to_start, start_side, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)
     offset = len(goal_side)
     targets = np.vstack([goal_side, np.array(back.poses[1:])]) if len(back.poses) > 1 else goal_side
-    fwd = search.grow(start, goal, to_goal, targets, o.maneuver_budget, o.maneuver_chains)
+    fwd = search.grow(start, goal, to_goal, targets, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)
     met = [k - offset + 1 for _, k in fwd.joined if k >= offset]
     return search.candidates(fwd, "maneuver") + search.candidates(back, "maneuver-goal", met)
