@@ -7,16 +7,25 @@ before it: the segment OCP starts each segment where the last one ended, and a s
 the right one is often not single-gear reachable in a confined space.
 
 This module grows the same vocabulary of moves best-first instead of level by level. A node is a
-*stop* (where the car changes gear or pauses); a move is one single-gear arc out of it at the
-curvatures of the OCP's Dubins guesses (straight, 1 and 1/1.3 of full lock, both sides), driven
-until the footprint would come within ``swing_margin`` of the scene, with stops shortly before
-the blocking point, ``tight_stop`` before it, and at every ``MARK`` of heading change on the way
-(where a driver stops to shift when the car is turned enough). Nodes are ordered by
-``f = travel + MANEUVER_WEIGHT x lower bound to the other end`` (the larger of the Reeds-Shepp
-distance and the free-space distance, as in the planner's heuristic); an expanded node is
-*joined* when one single-gear connection to a candidate of the other side (or the other end
-itself) keeps the margin (:meth:`Connector.reach`). The stops of the first ``chains`` joined
-chains become candidates (source ``"maneuver"``); the planner then decides whether to use them.
+*stop* (where the car changes gear or pauses); a move out of it is one single-gear sweep: a
+straight of ``STRAIGHTS``, then an arc at the curvatures of the OCP's Dubins guesses (1 and
+1/1.3 of full lock, both sides), or one straight, driven until the footprint would come within
+``swing_margin`` of the scene, with stops shortly before the blocking point, ``tight_stop``
+before it, and at every ``MARK`` of heading change on the way (where a driver stops to shift
+when the car is turned enough). A move continues in the other gear (a cusp) or the same one.
+Nodes are ordered by ``f = travel + MANEUVER_WEIGHT x lower bound to the other end`` (the
+larger of the Reeds-Shepp and the free-space distance, as in the planner's heuristic); an
+expanded node, or a child closer to the other end than any before, *joins* when one of the
+``JOIN_TRIES`` shortest screened single-gear connections to a target within ``JOIN_RADIUS``
+keeps ``edge_margin`` (strong) or ``JOIN_MARGIN`` (weak) (:meth:`Connector.reach`).
+
+:func:`multi_point_turns` runs two searches: out of the goal (time-reversed, like the goal-side
+tree) towards the start-side poses, then out of the start towards the goal-side poses and every
+stop of the goal search (each reaches the goal along its chain). The stops of the joined chains,
+with the goal chains they meet, and of the chains that end closest to the other end become
+candidates (sources ``"maneuver"`` and ``"maneuver-goal"``); the planner decides whether to
+use them. A search ends after ``maneuver_chains`` strong joins, ``WEAK_FACTOR`` times as many
+joins, or ``maneuver_budget`` expansions (``maneuver_extend`` while nothing has joined).
 
 Every node is a stop of arcs the car drives; the moves between them are left to the OCP, and no
 dense path is sampled for anchors (it is not Hybrid A*: there is no lattice of short primitives
