@@ -48,7 +48,7 @@ class GeometricOptions:
     open_max: int = 120  # [-] open-area poses kept (best clearance first, spread out)
     bridge_pairs: int = 400  # [-] shortest start-side x goal-side pairs tried for a Reeds-Shepp bridge
     maneuver_budget: int = 300  # [-] expansions of each multi-point-turn search (0: off), see maneuver.py
-    maneuver_chains: int = 6  # [-] joined chains of stops kept per multi-point-turn search
+    maneuver_chains: int = 12  # [-] joined chains of stops kept per multi-point-turn search
     maneuver_extend: int = 800  # [-] ... expansions while no stop has joined yet (the hard scenes)
     max_goal_side: int = 220  # [-] goal-side candidates kept (rollouts first, then the back-and-forth levels)
     max_start_side: int = 160  # [-] start-side candidates kept
