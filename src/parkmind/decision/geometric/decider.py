@@ -122,8 +122,9 @@ class GeometricDecider(Decider):
         # multi-point turns: chains of stops out of either end that join the other side
         turns: list = []
         if o.maneuver_budget > 0:
+            start_targets = np.array([scene.start.as_array()] + [c.array for c in start_side])
             turns = multi_point_turns(ManeuverSearch(builder, connector, o), scene, ground, from_start,
-                                      np.array(sources[: 1 + len(start_side)]), np.array(targets))
+                                      start_targets, np.array(targets))
         cands = deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side] + open_area)
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")

@@ -178,6 +178,7 @@ class ManeuverSearch:
 
         t = Tree([np.asarray(root, dtype=float)], [-1], [0], [""], [0])
         travel = [0.0]
+        hs = [float(bound(t.poses[0][None])[0])]
         seen: set[tuple] = {self._cell(t.poses[0])}
         heap = [(0.0, 0)]
         expansions = 0
@@ -210,6 +211,7 @@ class ManeuverSearch:
             for (pose, g, tr, note), hk in zip(kids, h):
                 new = t.add(pose, i, g, note)
                 travel.append(tr)
+                hs.append(float(hk))
                 if hk < best_h:  # closer to the other end than any stop before: try to join at once
                     best_h = float(hk)
                     k = self._joins(pose, g, targets)
@@ -218,7 +220,7 @@ class ManeuverSearch:
                         continue
                 heapq.heappush(heap, (tr + MANEUVER_WEIGHT * float(hk), new))
         t.expansions = expansions
-        t.bound = bound(np.array(t.poses))
+        t.bound = np.array(hs)
         return t
 
     def candidates(self, t: "Tree", source: str, extra: list[int] = ()) -> list[Candidate]:
