@@ -3,11 +3,14 @@
 import json
 import math
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from parkmind.ocp.grounding import (
+    GOAL_HEADING_TOL,
+    GOAL_RADIUS,
     GroundingParams,
     ground_plan,
     in_terminal_region,
@@ -15,10 +18,14 @@ from parkmind.ocp.grounding import (
     terminal_region_dict,
     tolerance_radius,
 )
+from parkmind.ocp.segment import solve_segment
 from parkmind.plan.types import GroundedSegment, ManeuverPlan, PlanSegment
+from parkmind.scene.builtin import builtin_scene
+from parkmind.scene.certify import certificate_trajectory, load_certificate
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import vehicle_preset
+from parkmind.validation import ValidationOptions
 
 SEDAN = vehicle_preset("sedan")  # half width 0.925 m
 P = GroundingParams()
@@ -67,18 +74,23 @@ def test_colliding_anchor_gets_r_min():
     assert g0.rho == 0.0 and g0.radius == P.r_min and g0.w_pos == P.w_pos_max
 
 
-def test_final_segment_is_the_exact_goal():
+def test_final_segment_is_the_goal_region():
     scene = wall_scene(0.3)
     plan = ManeuverPlan((PlanSegment(Pose(30.01, 0.0, 0.0), "reverse", "park"),))
     (g,) = ground_plan(plan, scene)
     assert g.is_final and g.anchor == scene.goal and g.rho is None
-    assert (g.radius, g.heading_tol, g.w_pos, g.w_theta) == (0.0, 0.0, 1000.0, 2000.0)
+    assert (g.radius, g.heading_tol, g.w_pos, g.w_theta) == (GOAL_RADIUS, GOAL_HEADING_TOL, 1000.0, 2000.0)
+    # inside the validator's task tolerance, with room for tracking and numerical slack
+    tol = ValidationOptions()
+    assert 0.0 < g.radius <= 0.5 * tol.goal_position_tol and 0.0 < g.heading_tol <= 0.5 * tol.goal_heading_tol
+    (exact,) = ground_plan(plan, scene, GroundingParams(goal_radius=0.0, goal_heading_tol=0.0))
+    assert (exact.radius, exact.heading_tol) == (0.0, 0.0)  # the paper's T_N = {p_g}
 
 
 def test_ablation_treats_every_endpoint_as_task_goal():
     scene = wall_scene(0.3)
     g0, g1 = ground_plan(plan_with(Pose(10, 5, 0)), scene, GroundingParams(soft_constraints=False))
-    assert (g0.radius, g0.heading_tol, g0.w_pos, g0.w_theta) == (0.0, 0.0, 1000.0, 2000.0)
+    assert (g0.radius, g0.heading_tol, g0.w_pos, g0.w_theta) == (GOAL_RADIUS, GOAL_HEADING_TOL, 1000.0, 2000.0)
     assert g0.anchor == Pose(10, 5, 0) and not g0.is_final
     assert g0.rho == pytest.approx(0.3)  # still reported for diagnosis
     assert g1.is_final
@@ -100,7 +112,7 @@ def test_params_reject_unknown_keys_and_bad_values():
         P.with_(nope=1)
     assert P.with_(k=0.7).k == 0.7 and P.k == 0.5
     for bad in ({"r_min": 0.0}, {"eps_task": 0.05}, {"k": float("nan")}, {"w_pos_min": 300.0},
-                {"heading_tol": -0.1}, {"rho_cap": "1"}):
+                {"heading_tol": -0.1}, {"rho_cap": "1"}, {"goal_radius": -0.01}, {"goal_heading_tol": 4.0}):
         with pytest.raises(ValueError):
             GroundingParams(**bad)
     with pytest.raises(TypeError):
@@ -140,3 +152,24 @@ def test_terminal_region_dict_is_json_and_world_frame():
     assert d["anchor"] == [101.0, 202.0, 0.5]
     assert d["radius"] == 0.2 and d["heading_tol"] == 0.15 and d["is_final"] is False
     json.dumps(d)
+
+
+def test_goal_region_lets_the_last_in_slot_correction_of_a_parallel_park_solve():
+    """The reason for the goal region (docs/grounding.md): from the cusp where the certificate of
+    parallel-05 starts its last forward move (it ends 0.010 m and 0.12 deg from the goal), the
+    segment OCP reaches the goal region but not the exact goal."""
+    scene = builtin_scene("parallel-05")
+    tr = certificate_trajectory(load_certificate("parallel-05"), scene)
+    forward = np.flatnonzero(tr.v > 0.0)
+    last = tr.segment[forward[-1]]  # the last forward gear
+    cusp = int(np.flatnonzero((tr.segment == last) & (tr.v > 0.0))[0]) - 1  # at rest before it
+    x0 = np.array([tr.x[cusp], tr.y[cusp], tr.theta[cusp], 0.0, tr.delta[cusp]])
+    assert tr.v[cusp] == 0.0 and 6.5 < math.degrees(tr.theta[cusp]) < 7.5
+    plan = ManeuverPlan((PlanSegment(scene.goal, "forward", "last correction"),))
+    (region,) = ground_plan(plan, scene)
+    (point,) = ground_plan(plan, scene, GroundingParams(goal_radius=0.0, goal_heading_tol=0.0))
+    res = solve_segment(scene, x0, region)
+    assert res.success, res.diagnostics.summary
+    end = Pose(*res.final_state[:3])
+    assert end.distance_to(scene.goal) <= GOAL_RADIUS + 1e-3 and end.heading_error(scene.goal) <= GOAL_HEADING_TOL + 1e-3
+    assert not solve_segment(scene, x0, point).success

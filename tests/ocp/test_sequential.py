@@ -67,13 +67,13 @@ def test_anchor_inside_an_obstacle_fails_with_a_diagnosis_naming_segment_and_obs
 
 
 def test_without_soft_constraints_intermediate_endpoints_are_hard():
-    opts = PlanOptions(grounding=GroundingParams(soft_constraints=False))
-    res = solve_plan(SCENE, GOOD, opts)
+    params = GroundingParams(soft_constraints=False)
+    res = solve_plan(SCENE, GOOD, PlanOptions(grounding=params))
     g0 = res.grounded[0]
-    assert g0.radius == 0.0 and g0.heading_tol == 0.0
+    assert (g0.radius, g0.heading_tol) == (params.goal_radius, params.goal_heading_tol)  # like the task goal
     if res.segments[0].success:
         tr = res.segments[0].trajectory
-        assert abs(tr.x[-1] - 6.0) < 2e-3 and abs(tr.y[-1] - 3.5) < 2e-3
+        assert math.hypot(tr.x[-1] - 6.0, tr.y[-1] - 3.5) < params.goal_radius + 2e-3
 
 
 class _FakeSegments:

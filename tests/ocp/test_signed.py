@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from parkmind.errors import SolverError
+from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.model import simulate
 from parkmind.ocp.sequential import initial_state
 from parkmind.ocp.signed import (
@@ -20,7 +21,7 @@ from parkmind.ocp.signed import (
     split_gears,
 )
 from parkmind.ocp.solvers import Ipopt
-from parkmind.scene import Scene, vehicle_preset
+from parkmind.scene import Pose, Scene, vehicle_preset
 from parkmind.search import HybridAStarOptions, plan_hybrid_astar
 from parkmind.trajectory import Trajectory
 from parkmind.validation import compute_metrics, validate
@@ -109,8 +110,9 @@ def test_whole_task_with_a_cusp_from_hybrid_astar(bay):
     assert res.success, res.diagnostics.summary
     assert res.N >= 40 and res.gear_changes >= 1
     tr = res.trajectory
-    assert [tr.x[-1], tr.y[-1], tr.theta[-1], tr.v[-1]] == pytest.approx([bay.goal.x, bay.goal.y, bay.goal.theta, 0.0],
-                                                                         abs=1e-6)
+    end = Pose(tr.x[-1], tr.y[-1], tr.theta[-1])  # inside the goal region, at rest
+    assert end.distance_to(bay.goal) <= GOAL_RADIUS + 1e-3 and end.heading_error(bay.goal) <= GOAL_HEADING_TOL + 1e-3
+    assert tr.v[-1] == pytest.approx(0.0, abs=1e-6)
     report = validate(bay, tr, res.grounded)
     assert report.ok, report.summary()
     assert compute_metrics(tr, bay).gear_shifts == res.gear_changes

@@ -5,7 +5,7 @@ Per (baseline, family) one scene, chosen fast among those where the baseline val
 common validator accepts; ``FAIL`` cases are families the baseline is not built for (Direct OCP's
 holonomic reference hides the turning manoeuvres of parallel, dead-end, aisle-exit and
 l-corridor scenes; SMC-OCP's fixed anchors on Hybrid A*'s full-lock arcs leave short, tightly
-curved single-gear segments in parallel and aisle-exit scenes) and must fail cleanly: no
+curved single-gear segments in parallel scenes) and must fail cleanly: no
 exception, a documented failure status with a message, within the budget.
 
 The budget is generous (these runs take 0.1-15 s), so it never binds and the outcomes do not
@@ -45,7 +45,7 @@ CASES = {
     },
     "smc-ocp": {
         "bay-reverse": ("bay-reverse-01", OK), "parallel": ("parallel-02", FAIL), "angled": ("angled-01", OK),
-        "garage": ("garage-01", OK), "dead-end": ("dead-end-05", OK), "aisle-exit": ("aisle-exit-04", FAIL),
+        "garage": ("garage-01", OK), "dead-end": ("dead-end-05", OK), "aisle-exit": ("aisle-exit-04", OK),
         "l-corridor": ("l-corridor-04", OK), "clutter": ("clutter-04", OK),
     },
 }

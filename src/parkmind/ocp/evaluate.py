@@ -180,8 +180,8 @@ def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options
     anchor = seg.anchor
     pos_err = float(np.hypot(X[-1, 0] - anchor.x, X[-1, 1] - anchor.y))
     head_err = abs(float(wrap_angle(X[-1, 2] - anchor.theta)))
-    r = 0.0 if seg.is_final else seg.radius
-    tol_h = 0.0 if seg.is_final else seg.heading_tol
+    r = seg.radius
+    tol_h = seg.heading_tol
     pose_T = _pose(X[-1])
     if pos_err > r + options.terminal_pos_tol:
         viol.append(
@@ -287,8 +287,8 @@ def blocked_terminal_region(scene, seg) -> list[Violation]:
     region blocked (:func:`_overlap_depth`); likewise for the part of the footprint outside W.
     An empty list proves nothing."""
     veh = scene.vehicle
-    r = 0.0 if seg.is_final else seg.radius
-    tol = 0.0 if seg.is_final else seg.heading_tol
+    r = seg.radius
+    tol = seg.heading_tol
     reach = r + tol * veh.circumradius
     reach_fixed = r + tol * (veh.circumradius + reach)
     pose = seg.anchor.as_array()

@@ -9,11 +9,16 @@ For an intermediate anchor ``p_i`` (``i < N``):
 * ``T_i``    = ``{p : |(x, y) - (x_i, y_i)| <= r_i, |wrap(theta - theta_i)| <= heading_tol}`` (eq. 5);
 * ``w_pos``  = ``max(w_pos_min, w_pos_max * r_min / max(r_i, r_min))`` (eq. 6), ``w_theta = w_theta_int``.
 
-The final segment gets ``anchor = goal``, ``r = 0``, ``heading_tol = 0`` (``T_N = {p_g}``) and the
-goal weights. With ``soft_constraints=False`` (the paper's "w/o intermediate soft constraints"
-ablation) every intermediate endpoint is treated like a task goal as well: ``r = 0``,
-``heading_tol = 0`` and the goal weights, at the anchor the plan gives (``rho`` is still computed
-and reported, for diagnosis only).
+The final segment gets ``anchor = goal``, the goal weights and the *goal region*
+``r = goal_radius``, ``heading_tol = goal_heading_tol`` (default 0.025 m and 0.5 deg: half the
+validator's task tolerance). The paper writes ``T_N = {p_g}``; an exact point makes the last
+in-slot correction of a tight parallel park infeasible where a pose 0.01 m and 0.1 deg off the goal
+is reachable, the goal weights already pull the end onto ``p_g``, and the paper's own Table I
+reports nonzero terminal errors for every OCP method. ``goal_radius = 0`` restores the exact point
+(docs/grounding.md). With ``soft_constraints=False`` (the paper's "w/o intermediate soft
+constraints" ablation) every intermediate endpoint is treated like the task goal: the goal region
+and the goal weights, at the anchor the plan gives (``rho`` is still computed and reported, for
+diagnosis only).
 
 The paper fixes the weights (80, 200, 400, 1000, 2000); it leaves ``r_min``, ``eps_task``, ``k``,
 ``rho_cap`` and ``heading_tol`` open. Our defaults and why are in ``docs/grounding.md``.
@@ -32,6 +37,10 @@ from parkmind.scene.pose import Pose, wrap_angle
 from parkmind.scene.scene import Scene
 
 
+GOAL_RADIUS = 0.025  # [m] goal region radius: half the validator's goal_position_tol (0.05 m)
+GOAL_HEADING_TOL = math.radians(0.5)  # [rad] goal region heading tolerance: half the validator's 1 deg
+
+
 @dataclass(frozen=True, slots=True)
 class GroundingParams:
     """Constants of Algorithm 1. Construct with keywords; unknown keys raise ``TypeError``."""
@@ -46,6 +55,8 @@ class GroundingParams:
     w_theta_int: float = 400.0  # [-] paper, heading weight of intermediate anchors
     w_pos_goal: float = 1000.0  # [-] paper, position weight of the final segment
     w_theta_goal: float = 2000.0  # [-] paper, heading weight of the final segment
+    goal_radius: float = GOAL_RADIUS  # [m] r of the goal region T_N (0: T_N = {p_g} exactly)
+    goal_heading_tol: float = GOAL_HEADING_TOL  # [rad] heading tolerance of T_N
     soft_constraints: bool = True  # False: every endpoint is a task goal (ablation)
 
     def __post_init__(self) -> None:
@@ -61,8 +72,11 @@ class GroundingParams:
         for name in ("r_min", "k", "rho_cap", "w_pos_min", "w_pos_max", "w_theta_int", "w_pos_goal", "w_theta_goal"):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"GroundingParams.{name} must be > 0, got {getattr(self, name)}")
-        if self.heading_tol < 0.0 or self.heading_tol >= math.pi:
-            raise ValueError(f"GroundingParams.heading_tol must lie in [0, pi), got {self.heading_tol}")
+        for name in ("heading_tol", "goal_heading_tol"):
+            if not 0.0 <= getattr(self, name) < math.pi:
+                raise ValueError(f"GroundingParams.{name} must lie in [0, pi), got {getattr(self, name)}")
+        if self.goal_radius < 0.0:
+            raise ValueError(f"GroundingParams.goal_radius must be >= 0, got {self.goal_radius}")
         if self.eps_task < self.r_min:
             raise ValueError(f"GroundingParams.eps_task ({self.eps_task}) must be >= r_min ({self.r_min})")
         if self.w_pos_min > self.w_pos_max:
@@ -104,8 +118,8 @@ def ground_plan(plan: ManeuverPlan, scene: Scene, params: GroundingParams = Grou
             out.append(
                 GroundedSegment(
                     index=i, anchor=scene.goal, mode=seg.mode, rationale=seg.rationale, rho=None,
-                    radius=0.0, heading_tol=0.0, w_pos=params.w_pos_goal, w_theta=params.w_theta_goal,
-                    is_final=True,
+                    radius=params.goal_radius, heading_tol=params.goal_heading_tol, w_pos=params.w_pos_goal,
+                    w_theta=params.w_theta_goal, is_final=True,
                 )
             )
             continue
@@ -115,7 +129,8 @@ def ground_plan(plan: ManeuverPlan, scene: Scene, params: GroundingParams = Grou
             grounded = dict(radius=radius, heading_tol=params.heading_tol,
                             w_pos=position_weight(radius, params), w_theta=params.w_theta_int)
         else:
-            grounded = dict(radius=0.0, heading_tol=0.0, w_pos=params.w_pos_goal, w_theta=params.w_theta_goal)
+            grounded = dict(radius=params.goal_radius, heading_tol=params.goal_heading_tol,
+                            w_pos=params.w_pos_goal, w_theta=params.w_theta_goal)
         out.append(GroundedSegment(index=i, anchor=seg.anchor, mode=seg.mode, rationale=seg.rationale,
                                    rho=rho, is_final=False, **grounded))
     return tuple(out)

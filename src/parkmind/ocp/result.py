@@ -104,7 +104,7 @@ class SegmentDiagnostics:
     terminal_reached: bool
     terminal_position_error: float  # [m] |p_T - p_i|
     terminal_heading_error: float  # [rad] |wrap(theta_T - theta_i)|
-    terminal_radius: float  # [m] r_i (0 for the final segment)
+    terminal_radius: float  # [m] r_i (the goal region radius for the final segment)
     terminal_heading_tol: float  # [rad]
     min_clearance: float  # [m] signed, over knots and the sub-sampled sweep
     min_clearance_step: int

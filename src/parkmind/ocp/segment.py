@@ -244,10 +244,9 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
     Xlo[0] = Xhi[0] = x_init
     Xlo[-1, 3] = Xhi[-1, 3] = 0.0
-    if seg.is_final:
-        Xlo[-1, :3] = Xhi[-1, :3] = [seg.anchor.x, seg.anchor.y, theta_anchor]
-    else:
-        Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
+    if seg.radius == 0.0:
+        Xlo[-1, :2] = Xhi[-1, :2] = [seg.anchor.x, seg.anchor.y]
+    Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
     Ulo = np.tile([-veh.max_accel, -veh.max_steer_rate], (N, 1))
     t_lo, t_hi = start.T_bounds
     zeros, infs = np.zeros((N, P)), np.full((N, P), inf)
@@ -258,7 +257,7 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -start.max_step), [-inf]])
     ubg = np.concatenate([
         np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, start.max_step),
-        [inf if seg.is_final else seg.radius**2],
+        [inf if seg.radius == 0.0 else seg.radius**2],
     ])
     # -- solve
     t0 = time.perf_counter()
@@ -396,8 +395,8 @@ def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, trans
         "terminal_position_error": math.nan,
         "terminal_heading_error": math.nan,
         "terminal_reached": False,
-        "terminal_radius": 0.0 if seg.is_final else seg.radius,
-        "terminal_heading_tol": 0.0 if seg.is_final else seg.heading_tol,
+        "terminal_radius": seg.radius,
+        "terminal_heading_tol": seg.heading_tol,
         "min_clearance": float(worst.clearance),
         "min_clearance_step": N,
         "min_clearance_against": f"obstacles[{worst.obstacle}]" if worst.kind == "obstacle" else f"workspace boundary edge {worst.edge}",

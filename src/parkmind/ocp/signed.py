@@ -43,6 +43,7 @@ import numpy as np
 
 from parkmind.errors import SolverError
 from parkmind.ocp.evaluate import make_diagnostics
+from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.guess import T_MIN, KnotGuess, PathGuess, path_collision, speed_profile
 from parkmind.ocp.model import NX, step
 from parkmind.ocp.result import SegmentDiagnostics, TryRecord, _num
@@ -300,8 +301,8 @@ class SignedTarget:
     mode: str = "signed"
     rationale: str = "whole task, signed speed"
     rho: float | None = None
-    radius: float = 0.0
-    heading_tol: float = 0.0
+    radius: float = GOAL_RADIUS  # [m] the goal region of ocp.grounding (same for every OCP planner)
+    heading_tol: float = GOAL_HEADING_TOL  # [rad]
     is_final: bool = True
     direction: int = 0
 

@@ -20,7 +20,7 @@ Constraint rows ``g`` (in this order): dynamics defects ``(N, 5) == 0``; separat
 ``t`` and of knot ``t - 1`` against the same hyperplane, then the piece vertices); then
 ``v_t dt`` for knots 1..N-1 (travel per interval, ``|.| <= max_step``: bounds the motion between
 knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window,
-``v_T = 0``, the final-goal equality, the mode sign of ``v`` and the actuator limits are bounds.
+``v_T = 0``, the exact-point goal (a goal region of radius 0), the mode sign of ``v`` and the actuator limits are bounds.
 """
 
 from __future__ import annotations

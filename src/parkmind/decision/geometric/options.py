@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any, Mapping
 
 from parkmind.errors import ConfigError
+from parkmind.plan.schema import MAX_SEGMENTS
 
 
 TREE_RANKS = ("both", "reeds_shepp", "dubins")
@@ -114,8 +115,9 @@ class GeometricOptions:
         for name in ("sample_spacing", "rollout_step", "swing_step", "open_spacing", "sdf_resolution", "max_edge_length"):
             if getattr(self, name) <= 0.0:
                 raise ConfigError(f"GeometricOptions.{name} must be > 0, got {getattr(self, name)}")
-        if not 1 <= self.max_segments <= 8:
-            raise ConfigError(f"GeometricOptions.max_segments must lie in 1..8 (the plan schema), got {self.max_segments}")
+        if not 1 <= self.max_segments <= MAX_SEGMENTS:
+            raise ConfigError(f"GeometricOptions.max_segments must lie in 1..{MAX_SEGMENTS} (the plan schema's "
+                              f"MAX_SEGMENTS), got {self.max_segments}")
         if min(self.radius_factors) < 1.0:
             raise ConfigError(f"GeometricOptions.radius_factors must be >= 1 (x R_min), got {self.radius_factors}")
         if self.overlap_margin > self.edge_margin:
