@@ -369,7 +369,7 @@ TABLE2_NOTE = ("Succ. and CL succ. over all runs; Coll. over runs that entered e
                "held fixed (scenes, decider, attempts, budget, vehicle, controller): w/o evolved knowledge = the empty "
                "knowledge base instead of --kb; w/o failure feedback = no diagnostics to later attempts, same attempt "
                "limit; w/o soft constraints = every intermediate endpoint treated as a task goal "
-               "(r = 0, heading tolerance 0, goal weights) instead of its adaptive terminal region. "
+               "(the goal region of the final segment and the goal weights) instead of its adaptive terminal region. "
                "Full method = the SE-LLM-OCP row of Table I.")
 
 
