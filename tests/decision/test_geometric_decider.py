@@ -200,3 +200,42 @@ def test_end_to_end_the_proposal_solves_and_validates(decider, name):
     res = solve_plan(scene, prop.plan)
     assert res.success, res.message
     assert math.isclose(res.trajectory.x[-1], scene.goal.x, abs_tol=0.05)
+
+
+def _miss_evidence(scene, plan, offset):
+    """Synthetic evidence: the final segment missed its terminal region, starting ``offset``
+    (position [m], heading [rad]) from the previous anchor."""
+    i = len(plan.segments) - 1
+    worst = {"kind": "terminal_position", "amount": 0.09, "unit": "m", "step": 15, "time": 4.0, "pose": None,
+             "obstacle": None, "edge": None, "clearance": None, "detail": "end position is 0.114 m from the anchor"}
+    prev = plan.segments[i - 1].anchor
+    return FailureEvidence(attempt=0, stage="solve", message=f"segment {i} failed (terminal_region_missed)",
+                           plan=plan_to_dict(plan, scene), failed_segment=i, segment_status="terminal_region_missed",
+                           worst=worst, segment_summary=f"segment {i}: terminal_region_missed", terminal_reached=False,
+                           terminal_position_error=0.114, terminal_heading_error=0.01,
+                           rationales={i: plan.segments[i].rationale},
+                           start_pose=(prev.x + scene.origin[0], prev.y + scene.origin[1], prev.theta), start_offset=offset)
+
+
+@pytest.mark.parametrize("offset, blamed", [((0.06, 0.06), "previous"), ((0.001, 0.001), "failed")])
+def test_a_miss_after_a_drifted_start_revises_the_approach_not_the_failed_segment(decider, offset, blamed):
+    scene = builtin_scene("bay-reverse-01")
+    first = decider.propose(scene, _ctx()).plan
+    assert len(first.segments) >= 2
+    ev = _miss_evidence(scene, first, offset)
+    fb = decider.feedback(scene, ev, _ctx())
+    second = decider.propose(scene, _ctx(attempt=1, history=((plan_to_dict(first, scene), fb),)))
+    assert second.plan is not None and second.plan != first
+    drifted = [n for n in second.notes if "made no progress from where segment" in n]
+    staged = [n for n in second.notes if "missed its terminal region: a staging pose is added" in n]
+    if blamed == "previous":
+        assert drifted and not staged
+        # the approach to the previous anchor (start -> anchor 0 for a two-segment plan) is not reused
+        n = len(first.segments)
+        prev = scene.start if n == 2 else first.segments[n - 3].anchor
+        uses = any(s.mode == first.segments[n - 2].mode and s.anchor == first.segments[n - 2].anchor
+                   and (k == 0 and prev == scene.start or k > 0 and second.plan.segments[k - 1].anchor == prev)
+                   for k, s in enumerate(second.plan.segments))
+        assert not uses
+    else:
+        assert staged and not drifted

@@ -106,3 +106,22 @@ def test_evidence_names_segment_and_mode():
     assert ev.failed_segment == 0 and "segment 0 (forward" in text
     assert ev.rationales == {0: "drive straight in"} and "drive straight in" in text
     assert math.isfinite(res.timing["total"])
+
+
+def test_evidence_says_where_a_later_segment_started():
+    # segment 0 solves (ending somewhere in its terminal region), segment 1 then drives forward
+    # into a bay whose goal faces out: impossible in one gear
+    plan = ManeuverPlan((GOOD.segments[0], PlanSegment(SCENE.goal, "forward", "drive straight in")))
+    res = run_online(SCENE, Scripted([plan]), OnlineOptions(max_attempts=1))
+    ev = res.attempts[0].evidence
+    assert ev.failed_segment == 1 and ev.start_pose is not None
+    end = res.attempts[0].result.segments[0].final_state
+    ox, oy = SCENE.origin
+    assert ev.start_pose == pytest.approx((end[0] + ox, end[1] + oy, end[2]))
+    dpos, dth = ev.start_offset
+    g0 = res.attempts[0].result.grounded[0]
+    assert dpos == pytest.approx(math.hypot(end[0] - g0.anchor.x, end[1] - g0.anchor.y))
+    assert dpos <= g0.radius + 1e-3 and dth <= g0.heading_tol + 1e-3
+    assert "where segment 0 ended" in describe_evidence(ev)
+    bad = run_online(SCENE, Scripted([BAD]), OnlineOptions(max_attempts=1)).attempts[0].evidence
+    assert bad.failed_segment == 0 and bad.start_pose is None and bad.start_offset is None

@@ -56,7 +56,8 @@ class FailureEvidence:
     constraint as a dict with kind, amount, step, time, pose, obstacle, edge, clearance),
     ``validate`` (all segments solved; ``validation_errors`` lists the validator's dicts).
     ``rationales`` maps failed segment indices to their rationale (the paper returns the failed
-    segments' rationales with the evidence)."""
+    segments' rationales with the evidence). ``start_pose`` / ``start_offset``: where a failed
+    segment ``i > 0`` started, i.e. where segment ``i - 1`` ended inside its terminal region."""
 
     attempt: int
     stage: Stage
@@ -71,6 +72,10 @@ class FailureEvidence:
     terminal_heading_error: float | None = None  # [rad]
     validation_errors: tuple[dict, ...] = ()
     rationales: dict[int, str] = field(default_factory=dict)
+    # where the failed segment really started: the previous segment's end (world frame) and its
+    # offset from the previous anchor, position [m] and heading [rad] (None for segment 0)
+    start_pose: tuple[float, float, float] | None = None
+    start_offset: tuple[float, float] | None = None
 
     def to_dict(self) -> dict:
         return {k: (dict(v) if isinstance(v, dict) else list(v) if isinstance(v, tuple) else v)

@@ -13,8 +13,10 @@ from __future__ import annotations
 import math
 
 from parkmind.decision.base import FailureEvidence, Proposal
+from parkmind.ocp.grounding import terminal_errors
 from parkmind.ocp.sequential import PlanResult
 from parkmind.plan.schema import plan_to_dict
+from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 
 MAX_VALIDATION_ERRORS = 6  # validation errors quoted in a description
@@ -34,12 +36,18 @@ def evidence_from_result(attempt: int, result: PlanResult, scene: Scene) -> Fail
         d = seg.diagnostics
         worst = None if d.worst is None else d.worst.to_dict(origin)
         i = result.failed_segment
+        start_pose = start_offset = None
+        if i and len(result.segments) > 1:
+            x, y, th = (float(v) for v in result.segments[-2].final_state[:3])
+            start_pose = (x + origin[0], y + origin[1], th)
+            start_offset = terminal_errors(Pose(x, y, th), result.grounded[i - 1])
         return FailureEvidence(
             attempt=attempt, stage="solve", message=d.summary or f"segment {i} failed: {seg.status}", plan=plan,
             failed_segment=i, segment_status=seg.status, worst=worst, segment_summary=d.summary,
             terminal_reached=d.terminal_reached, terminal_position_error=d.terminal_position_error,
             terminal_heading_error=d.terminal_heading_error,
             rationales={i: result.plan.segments[i].rationale},
+            start_pose=start_pose, start_offset=start_offset,
         )
     errors = tuple(e.to_dict(origin) for e in (result.validation.errors if result.validation else ()))
     failed = sorted({e["segment"] for e in errors if e.get("segment") is not None})
@@ -87,6 +95,10 @@ def describe_evidence(ev: FailureEvidence) -> str:
             lines.append(f"The segment did not reach its terminal region: position error "
                          f"{ev.terminal_position_error or 0.0:.2f} m, heading error "
                          f"{math.degrees(ev.terminal_heading_error or 0.0):.1f} deg.")
+        if ev.start_offset is not None:
+            dpos, dth = ev.start_offset
+            lines.append(f"It started at {_pose(ev.start_pose)}, where segment {i - 1} ended: {dpos:.3f} m and "
+                         f"{math.degrees(dth):.1f} deg from that segment's anchor (inside its terminal region).")
     else:
         lines.append(f"{head}: every segment solved but the assembled trajectory failed validation "
                      f"({len(ev.validation_errors)} error(s)).")

@@ -46,6 +46,8 @@ FAILED_ANCHOR_COST = 10.0  # [m] penalty of reusing an anchor at either end of a
 EXACT_POSITION = 0.20  # [m] "the same anchor" for the penalties above ...
 EXACT_HEADING = math.radians(6.0)  # [rad] ... and its heading
 NO_PROGRESS = ("terminal_region_missed", "max_iter", "solver_failed")
+DRIFT_POSITION = 0.02  # [m] a failed segment's start this far from the previous anchor ...
+DRIFT_HEADING = 0.02  # [rad] ... or this far off its heading blames the previous segment (as ocp.sequential's backtracking)
 
 
 @dataclass
@@ -140,7 +142,12 @@ class Reviser:
                 hot = self._hotspot(_local_pose(self.scene, w["pose"]), w.get("obstacle"), w.get("edge"),
                                     float(w.get("amount") or 0.0), f"attempt {k + 1}, segment {i}",
                                     self._guess(i, gears, anchors))
-            self._segment_failed(rev, k, i, gears, anchors, hot, ev.segment_status or "", w)
+            drift = (hot is None and ev.segment_status in NO_PROGRESS and ev.start_offset is not None
+                     and (ev.start_offset[0] > DRIFT_POSITION or ev.start_offset[1] > DRIFT_HEADING))
+            if drift:
+                self._drifted(rev, k, i, gears, anchors, ev.start_offset)
+            else:
+                self._segment_failed(rev, k, i, gears, anchors, hot, ev.segment_status or "", w)
         elif ev.stage == "validate":
             by_segment: dict[int, list[dict]] = {}
             for e in ev.validation_errors:
@@ -224,6 +231,18 @@ class Reviser:
             other = "reverse" if gears[i] > 0 else "forward"
             rev.notes.append(f"{what} was the final entry: a new staging pose for it, and a {other} entry is "
                              f"preferred if it works ({o.mode_switch_cost:.0f} m penalty on {mode})")
+
+    def _drifted(self, rev: Revision, k: int, i: int, gears, anchors, offset) -> None:
+        """Segment ``i`` made no progress from where segment ``i - 1`` ended, off its anchor: the
+        approach to that anchor is revised (its connection is not used again), not segment ``i``,
+        which the plan meant to start at the anchor."""
+        pen = rev.penalties
+        prev = self.scene.start.as_array() if i == 1 else anchors[i - 2]
+        pen.banned_edges.append((prev, anchors[i - 1], gears[i - 1]))
+        mode = "forward" if gears[i - 1] > 0 else "reverse"
+        rev.notes.append(f"attempt {k + 1}, segment {i} made no progress from where segment {i - 1} ended, "
+                         f"{offset[0]:.2f} m and {math.degrees(offset[1]):.1f} deg off its anchor: segment {i - 1} "
+                         f"({mode}) approaches that anchor another way (its connection is not used again)")
 
     def _shift(self, rev: Revision, anchor: np.ndarray, hot: HotSpot, reason: str) -> None:
         """Offer ``anchor`` moved away from the hot spot by the shortfall (+ extra), if free."""
