@@ -37,6 +37,7 @@ from parkmind.decision.geometric.graph import Penalties
 from parkmind.decision.geometric.reach import Connector, FreeSpace, HotSpot, point_rect_distance
 from parkmind.geometry.cspace import scene_index
 from parkmind.geometry.footprint import footprint
+from parkmind.ocp.sequential import BACKTRACK_HEADING, BACKTRACK_POS  # a start this far off blames the previous segment
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
 
@@ -46,8 +47,6 @@ FAILED_ANCHOR_COST = 10.0  # [m] penalty of reusing an anchor at either end of a
 EXACT_POSITION = 0.20  # [m] "the same anchor" for the penalties above ...
 EXACT_HEADING = math.radians(6.0)  # [rad] ... and its heading
 NO_PROGRESS = ("terminal_region_missed", "max_iter", "solver_failed")
-DRIFT_POSITION = 0.02  # [m] a failed segment's start this far from the previous anchor ...
-DRIFT_HEADING = 0.02  # [rad] ... or this far off its heading blames the previous segment (as ocp.sequential's backtracking)
 
 
 @dataclass
@@ -143,7 +142,7 @@ class Reviser:
                                     float(w.get("amount") or 0.0), f"attempt {k + 1}, segment {i}",
                                     self._guess(i, gears, anchors))
             drift = (hot is None and ev.segment_status in NO_PROGRESS and ev.start_offset is not None
-                     and (ev.start_offset[0] > DRIFT_POSITION or ev.start_offset[1] > DRIFT_HEADING))
+                     and (ev.start_offset[0] > BACKTRACK_POS or ev.start_offset[1] > BACKTRACK_HEADING))
             if drift:
                 self._drifted(rev, k, i, gears, anchors, ev.start_offset)
             else:
