@@ -37,7 +37,7 @@ def evidence_from_result(attempt: int, result: PlanResult, scene: Scene) -> Fail
         worst = None if d.worst is None else d.worst.to_dict(origin)
         i = result.failed_segment
         start_pose = start_offset = None
-        if i and len(result.segments) > 1:
+        if i:  # segments 0..i were solved: segments[-2] is segment i - 1
             x, y, th = (float(v) for v in result.segments[-2].final_state[:3])
             start_pose = (x + origin[0], y + origin[1], th)
             start_offset = terminal_errors(Pose(x, y, th), result.grounded[i - 1])
