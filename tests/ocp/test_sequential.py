@@ -43,6 +43,7 @@ def test_result_json_has_the_documented_keys_and_round_trips(tmp_path):
     path = write_result_json(res.to_dict(SCENE), tmp_path / "r.json")
     data = json.loads(path.read_text())
     assert {"success", "plan", "trajectory", "validation", "metrics", "timing", "segments"} <= set(data)
+    assert data["backtracked"] == [] and data["joined"] == []
     assert set(data["trajectory"]) >= {"t", "x", "y", "theta", "v", "delta", "a", "steer_rate"}
     assert set(data["metrics"]) >= {"gear_shifts", "mean_abs_curvature", "max_abs_dcurvature_ds",
                                     "terminal_position_error", "terminal_heading_error_deg"}
@@ -98,14 +99,32 @@ class _FakeSegments:
                                solve_time=0.01, trajectory=traj, segment=seg.index)
 
 
-def _two_segment(monkeypatch, offset):
+class _FakePair:
+    """Stands in for ``ocp.joint.solve_pair``: records its calls, solves both segments iff ``ok``."""
+
+    def __init__(self, segments: _FakeSegments, ok: bool):
+        self.segments, self.ok, self.calls = segments, ok, []
+
+    def __call__(self, scene, x_init, seg_a, seg_b, first, options, *, transcription, solver):
+        self.calls.append((seg_a.index, seg_b.index))
+        record = SimpleNamespace(solve_time=0.02, reason="joint")
+        if not self.ok:
+            return None, record
+        a = self.segments(scene, x_init, seg_a, options, transcription=transcription, solver=solver)
+        b = SimpleNamespace(**{**vars(a), "segment": seg_b.index, "success": True, "status": "solved"})
+        return (a, b), record
+
+
+def _two_segment(monkeypatch, offset, pair_ok=False):
     from parkmind.ocp import sequential
 
     scene = builtin_scene("bay-reverse-01")
     plan = ManeuverPlan((PlanSegment(Pose(0.0, 3.0, 0.0), "forward", "stage"), PlanSegment(scene.goal, "reverse", "in")))
     fake = _FakeSegments(offset)
     fake.anchor0 = plan.segments[0].anchor
+    fake.pair = _FakePair(fake, pair_ok)
     monkeypatch.setattr(sequential, "solve_segment", fake)
+    monkeypatch.setattr(sequential, "solve_pair", fake.pair)
     monkeypatch.setattr(sequential, "validate", lambda *a, **k: SimpleNamespace(ok=True))
     monkeypatch.setattr(sequential, "compute_metrics", lambda *a, **k: None)
     return scene, plan, fake
@@ -116,14 +135,25 @@ def test_backtracking_tightens_the_previous_segment_when_the_next_fails(monkeypa
     res = solve_plan(scene, plan)
     assert res.success and res.backtracked == (0,)
     assert [c[0] for c in fake.calls] == [0, 1, 0, 1]  # solve 0, fail 1, tighten 0, retry 1
+    assert fake.pair.calls == [] and res.joined == ()  # the retry solved: no joint re-solve
     assert res.grounded[0].radius <= 0.005 + 1e-12 and res.grounded[0].heading_tol <= 0.005 + 1e-12
     assert res.grounded[1].is_final and not res.grounded[0].is_final
 
 
 def test_no_backtracking_when_switched_off_or_already_on_the_anchor(monkeypatch):
     scene, plan, fake = _two_segment(monkeypatch, offset=0.2)
-    res = solve_plan(scene, plan, PlanOptions(backtrack=False))
-    assert not res.success and res.failed_segment == 1 and res.backtracked == ()
+    res = solve_plan(scene, plan, PlanOptions(backtrack=False, joint=False))
+    assert not res.success and res.failed_segment == 1 and res.backtracked == () and fake.pair.calls == []
     scene, plan, fake = _two_segment(monkeypatch, offset=0.0)  # on the anchor: segment 1 solves at once
     res = solve_plan(scene, plan)
     assert res.success and res.backtracked == () and len(fake.calls) == 2
+
+
+def test_joint_re_solve_is_the_fallback_after_backtracking(monkeypatch):
+    scene, plan, fake = _two_segment(monkeypatch, offset=0.2)
+    res = solve_plan(scene, plan, PlanOptions(backtrack=False))  # segment 1 fails from the greedy end of 0
+    assert fake.pair.calls == [(0, 1)] and res.joined == (0,)
+    assert not res.success and res.failed_segment == 1  # the joint solve did not pass its checks either
+    scene, plan, fake = _two_segment(monkeypatch, offset=0.2, pair_ok=True)
+    res = solve_plan(scene, plan, PlanOptions(backtrack=False))
+    assert res.success and res.joined == (0,) and [s.segment for s in res.segments] == [0, 1]

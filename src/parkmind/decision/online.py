@@ -99,7 +99,8 @@ class OnlineResult:
             d = self.final.to_dict(scene)
         else:
             d = {"scene": scene.name, "plan": None, "grounding": None, "trajectory": None, "validation": None,
-                 "metrics": None, "segments": [], "failed_segment": None, "backtracked": []}
+                 "metrics": None, "segments": [], "failed_segment": None, "backtracked": [],
+                 "joined": []}
         d.update({
             "success": self.success,
             "status": self.status if not self.success else "validated",

@@ -170,6 +170,7 @@ class _Try:
     iterations: int
     solve_time: float
     cost: float
+    outcome: str = "failed"  # the solver's own verdict: converged, max_iter, failed
 
     @property
     def score(self) -> tuple:
@@ -189,6 +190,7 @@ class _Start:
     extended: bool  # the "longer horizon" retry was used
     reason: str
     max_step: float  # [m] travel bound per interval for this try
+    phases: tuple | None = None  # (k, d_a, d_b, lo, hi): two gears joined at knot k, at rest in lo <= (x, y, theta) <= hi (ocp.joint)
 
 
 def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> _Start:
@@ -244,6 +246,12 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
     Xlo[0] = Xhi[0] = x_init
     Xlo[-1, 3] = Xhi[-1, 3] = 0.0
+    if start.phases is not None:  # two gears joined at a cusp knot (ocp.joint)
+        k, d_a, d_b, lo, hi = start.phases
+        for rows, dd in ((slice(1, k), d_a), (slice(k + 1, N), d_b)):
+            Xlo[rows, 3], Xhi[rows, 3] = (0.0 if dd > 0 else -veh.max_speed), (0.0 if dd < 0 else veh.max_speed)
+        Xlo[k, :3], Xhi[k, :3] = lo, hi
+        Xlo[k, 3] = Xhi[k, 3] = 0.0
     if seg.radius == 0.0:
         Xlo[-1, :2] = Xhi[-1, :2] = [seg.anchor.x, seg.anchor.y]
     Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
@@ -274,13 +282,14 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
         scene, seg, sol, x_init, theta_anchor, replace(options, max_step=start.max_step),
         transcription.integrator, transcription.substeps,
     )
-    status = classify(violations, solver.outcome(stats))
+    outcome = solver.outcome(stats)
+    status = classify(violations, outcome)
     record = TryRecord(
         guess_radius=cand.radius, guess_length=cand.length, guess_collision=cand.collision, N=N, pieces=len(used),
         status=status, solver_status=solver_status, iterations=iterations, solve_time=solve_time,
         build_time=build_time, cost=cost, reason=start.reason,
     )
-    return _Try(record, status, sol, violations, info, solver_status, iterations, solve_time, cost)
+    return _Try(record, status, sol, violations, info, solver_status, iterations, solve_time, cost, outcome)
 
 
 def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, options) -> _Start | None:

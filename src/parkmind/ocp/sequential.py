@@ -18,6 +18,11 @@ same anchor (``TIGHT_RADIUS``, ``TIGHT_HEADING``, the goal weights) and segment 
 from there. Each segment is tightened at most once; the decider's anchors are never moved. The
 tightened region is a subset of T_i, and it is what the result reports and the validator checks.
 
+**Joint re-solve** (our addition too): when segment i+1 still fails, segments i and i+1 are
+solved once as one two-phase NLP from segment i's start, the stop between them free in T_i
+(:func:`parkmind.ocp.joint.solve_pair`); the pair replaces both results only if each part passes
+the checks of its own segment. ``joined`` lists the pairs tried.
+
 The sequence stops at the first segment that fails (its successors would start from a state the
 plan did not intend); the failed segment's best iterate is kept in the partial trajectory and its
 diagnostics say why. Non-convergence is a status of :class:`PlanResult`, never an exception.
@@ -31,6 +36,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_errors, terminal_region_dict
+from parkmind.ocp.joint import solve_pair
 from parkmind.ocp.result import SegmentResult
 from parkmind.ocp.segment import SegmentOptions, solve_segment
 from parkmind.ocp.solvers import CasadiSolver, Ipopt
@@ -59,6 +65,7 @@ class PlanOptions:
     transcription: MultipleShooting = field(default_factory=MultipleShooting)
     solver: Ipopt | CasadiSolver = field(default_factory=Ipopt)
     backtrack: bool = True  # re-solve segment i on a tight region when segment i+1 fails (see module doc)
+    joint: bool = True  # then solve segments i and i+1 as one two-gear NLP (ocp.joint)
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,6 +88,7 @@ class PlanResult:
     timing: dict[str, float]  # [s] grounding, segments, validation, total
     failed_segment: int | None = None
     backtracked: tuple[int, ...] = ()  # segments re-solved on a tightened terminal region
+    joined: tuple[int, ...] = ()  # i: segments i and i + 1 were re-solved jointly (ocp.joint)
 
     @property
     def message(self) -> str:
@@ -110,6 +118,7 @@ class PlanResult:
             "timing": dict(self.timing),
             "segments": [s.to_dict(origin) for s in self.segments],
             "backtracked": list(self.backtracked),
+            "joined": list(self.joined),
         }
 
 
@@ -138,6 +147,7 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
     starts = [initial_state(scene)]
     results: list[SegmentResult] = []
     backtracked: list[int] = []
+    joined: list[int] = []
     solver_time = 0.0  # [s] every solver call, superseded ones included
 
     def solve(x0, g: GroundedSegment) -> SegmentResult:
@@ -159,6 +169,14 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
                 if retry.success:  # keep the tightened segment only when it helped
                     grounded[i - 1], results[i - 1], starts[i] = tight, prev, prev.final_state
                     res = retry
+        if not res.success and options.joint and i > 0 and (i - 1) not in joined:
+            joined.append(i - 1)
+            pair, record = solve_pair(scene, starts[i - 1], grounded[i - 1], grounded[i], results[i - 1],
+                                      options.segment, transcription=options.transcription, solver=options.solver)
+            solver_time += record.solve_time
+            if pair is not None:
+                results[i - 1], res = pair
+                starts[i] = pair[0].final_state
         results.append(res)
         if not res.success:
             break
@@ -174,7 +192,7 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
         timing["validation"] = 0.0
         timing["total"] = t_ground + t_seg
         return PlanResult(False, "segment_failed", plan, grounded, tuple(results), traj, None, None,
-                          timing, failed_segment=failed, backtracked=bt)
+                          timing, failed_segment=failed, backtracked=bt, joined=tuple(joined))
     t1 = time.perf_counter()
     report = validate(scene, traj, grounded, options.validation)
     metrics = compute_metrics(traj, scene)
@@ -182,7 +200,7 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
     timing["total"] = t_ground + t_seg + timing["validation"]
     status = "validated" if report.ok else "validation_failed"
     return PlanResult(report.ok, status, plan, grounded, tuple(results), traj, report, metrics, timing,
-                      backtracked=bt)
+                      backtracked=bt, joined=tuple(joined))
 
 
 def solve_plan(scene: Scene, plan: ManeuverPlan, options: PlanOptions = PlanOptions()) -> PlanResult:

@@ -90,6 +90,7 @@ def result_from_online(name: str, scene: Scene, online: OnlineResult, budget: Bu
         decider=online.decider,
         extra={"failed_segment": None if final is None else final.failed_segment,
                "backtracked": [] if final is None else list(final.backtracked),
+               "joined": [] if final is None else list(final.joined),
                "knowledge_version": online.knowledge_version},
         raw=online,
     )

@@ -109,11 +109,13 @@ class SMCOCPPlanner(Planner):
         pr = solve_plan(scene, plan, budgeted(o.plan))
         timing.update({f"ocp_{k}": v for k, v in pr.timing.items()})
         diag.update({"plan_status": pr.status, "failed_segment": pr.failed_segment,
-                     "segments_solved": sum(s.success for s in pr.segments), "backtracked": list(pr.backtracked)})
+                     "segments_solved": sum(s.success for s in pr.segments), "backtracked": list(pr.backtracked),
+                     "joined": list(pr.joined)})
         status, message = pr.status, pr.message
         if not pr.success and pr.status == "segment_failed" and budget.exhausted:
             status, message = "budget_exhausted", f"time budget of {budget.seconds:.3g} s exhausted; {message}"
         return PlannerResult(self.name, pr.success, status, message, pr.trajectory, pr.grounded, pr.validation,
                              pr.metrics, timing, diagnostics=diag, plan=plan, segments=pr.segments,
-                             extra={"failed_segment": pr.failed_segment, "backtracked": list(pr.backtracked)},
+                             extra={"failed_segment": pr.failed_segment, "backtracked": list(pr.backtracked),
+                                    "joined": list(pr.joined)},
                              raw={"search": res, "plan": pr})
