@@ -52,4 +52,34 @@ def test_two_segments_solved_jointly_where_the_sequence_fails():
     # (d_safe at the knots and hulls) are what evaluate_iterate checked for the "solved" status
     assert np.all(a.trajectory.v >= -1e-6) and np.all(b.trajectory.v >= -1e-6)
     assert min(a.diagnostics.min_clearance, b.diagnostics.min_clearance) > 0.0
-    assert "joint re-solve of segments 0 and 1" in record.reason
+    assert record.reason.startswith("joint re-solve of segments 0-1")
+
+
+# dead-end-05, the geometric decider's first proposal: after the fourth gear change the last
+# reverse ends where the forward move out beside the parked car cannot start
+DEAD_END = builtin_scene("dead-end-05")
+DEAD_END_PLAN = ManeuverPlan((
+    PlanSegment(Pose(-4.6819000270936595, 2.7480988603384278, -0.4634064232078199), "forward"),
+    PlanSegment(Pose(-7.072763574916343, 5.323015984346924, -1.181484744028344), "reverse"),
+    PlanSegment(Pose(-6.754725276854971, 4.172212036524857, -1.4208441843018522), "forward"),
+    PlanSegment(Pose(-6.989042609808989, 6.060766113054277, -1.5857562918119914), "reverse"),
+    PlanSegment(Pose(-7.516596080528673, 3.8989974065524327, -2.034555242324819), "forward"),
+    PlanSegment(Pose(-6.553698556616946, 5.2243121497309915, -2.3636744727008923), "reverse"),
+    PlanSegment(DEAD_END.goal, "forward"),
+))
+END_OF_SEGMENT_4 = [-7.50142683932376, 3.8906305768087552, -2.025933795352883, 0.0, -0.49513308517548843]
+
+
+def test_a_cusp_solved_jointly_keeps_each_gear_and_stops_in_its_region():
+    g = ground_plan(DEAD_END_PLAN, DEAD_END)
+    x0 = np.array(END_OF_SEGMENT_4)
+    first = solve_segment(DEAD_END, x0, g[5])
+    assert first.success
+    assert not solve_segment(DEAD_END, first.final_state, g[6]).success
+    pair, record = solve_pair(DEAD_END, x0, g[5], g[6], first)
+    assert pair is not None, record
+    a, b = pair
+    assert (a.segment, b.segment) == (5, 6) and a.success and b.success
+    assert np.all(a.trajectory.v <= 1e-6) and np.all(b.trajectory.v >= -1e-6)  # reverse, then forward
+    assert abs(a.final_state[3]) < 1e-6 and _in_region(a.final_state, g[5])
+    assert b.trajectory.x[0] == a.trajectory.x[-1] and _in_region(b.final_state, g[6]) and g[6].is_final

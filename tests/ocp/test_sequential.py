@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from parkmind.io import result_plan_and_trajectory, write_result_json, read_result_json
 from parkmind.ocp.grounding import GroundingParams
+from parkmind.ocp.result import SegmentDiagnostics, SegmentResult
 from parkmind.ocp.sequential import PlanOptions, solve_plan
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene import Pose
@@ -95,24 +98,29 @@ class _FakeSegments:
         traj = Trajectory(t=np.array([0.0, 1.0]), x=np.array([x_init[0], end[0]]), y=np.array([x_init[1], end[1]]),
                           theta=np.array([x_init[2], end[2]]), v=np.zeros(2), delta=np.zeros(2), a=np.zeros(2),
                           steer_rate=np.zeros(2), segment=np.full(2, seg.index))
-        return SimpleNamespace(success=ok, status="solved" if ok else "solver_failed", final_state=end,
-                               solve_time=0.01, trajectory=traj, segment=seg.index)
+        diag = SegmentDiagnostics(None, (), ok, 0.0, 0.0, seg.radius, seg.heading_tol, 1.0, 0, "", 0.0, (),
+                                  summary=f"segment {seg.index}: {'solved' if ok else 'solver_failed'}")
+        return SegmentResult(ok, "solved" if ok else "solver_failed", "fake", 1, 0.01, 0.0, traj, diag, seg.index)
 
 
-class _FakePair:
-    """Stands in for ``ocp.joint.solve_pair``: records its calls, solves both segments iff ``ok``."""
+class _FakeChain:
+    """Stands in for ``ocp.joint.solve_chain``: records its calls, solves every segment iff ``ok``."""
 
     def __init__(self, segments: _FakeSegments, ok: bool):
         self.segments, self.ok, self.calls = segments, ok, []
 
-    def __call__(self, scene, x_init, seg_a, seg_b, first, options, *, transcription, solver):
-        self.calls.append((seg_a.index, seg_b.index))
-        record = SimpleNamespace(solve_time=0.02, reason="joint")
-        if not self.ok:
+    def __call__(self, scene, x_init, segs, solved, options, *, transcription, solver):
+        self.calls.append(tuple(s.index for s in segs))
+        ok = self.ok(len(segs)) if callable(self.ok) else self.ok
+        record = SimpleNamespace(solve_time=0.02, reason="joint", status="solved" if ok else "collision")
+        if not ok:
             return None, record
-        a = self.segments(scene, x_init, seg_a, options, transcription=transcription, solver=solver)
-        b = SimpleNamespace(**{**vars(a), "segment": seg_b.index, "success": True, "status": "solved"})
-        return (a, b), record
+        out, x = [], x_init
+        for seg in segs:
+            r = self.segments(scene, x, seg, options, transcription=transcription, solver=solver)
+            out.append(replace(r, success=True, status="solved"))
+            x = r.final_state
+        return tuple(out), record
 
 
 def _two_segment(monkeypatch, offset, pair_ok=False):
@@ -122,9 +130,9 @@ def _two_segment(monkeypatch, offset, pair_ok=False):
     plan = ManeuverPlan((PlanSegment(Pose(0.0, 3.0, 0.0), "forward", "stage"), PlanSegment(scene.goal, "reverse", "in")))
     fake = _FakeSegments(offset)
     fake.anchor0 = plan.segments[0].anchor
-    fake.pair = _FakePair(fake, pair_ok)
+    fake.pair = _FakeChain(fake, pair_ok)
     monkeypatch.setattr(sequential, "solve_segment", fake)
-    monkeypatch.setattr(sequential, "solve_pair", fake.pair)
+    monkeypatch.setattr(sequential, "solve_chain", fake.pair)
     monkeypatch.setattr(sequential, "validate", lambda *a, **k: SimpleNamespace(ok=True))
     monkeypatch.setattr(sequential, "compute_metrics", lambda *a, **k: None)
     return scene, plan, fake
@@ -142,7 +150,7 @@ def test_backtracking_tightens_the_previous_segment_when_the_next_fails(monkeypa
 
 def test_no_backtracking_when_switched_off_or_already_on_the_anchor(monkeypatch):
     scene, plan, fake = _two_segment(monkeypatch, offset=0.2)
-    res = solve_plan(scene, plan, PlanOptions(backtrack=False, joint=False))
+    res = solve_plan(scene, plan, PlanOptions(backtrack=False, joint_depth=0))
     assert not res.success and res.failed_segment == 1 and res.backtracked == () and fake.pair.calls == []
     scene, plan, fake = _two_segment(monkeypatch, offset=0.0)  # on the anchor: segment 1 solves at once
     res = solve_plan(scene, plan)
@@ -154,6 +162,30 @@ def test_joint_re_solve_is_the_fallback_after_backtracking(monkeypatch):
     res = solve_plan(scene, plan, PlanOptions(backtrack=False))  # segment 1 fails from the greedy end of 0
     assert fake.pair.calls == [(0, 1)] and res.joined == (0,)
     assert not res.success and res.failed_segment == 1  # the joint solve did not pass its checks either
+    assert res.segments[1].diagnostics.summary.endswith("; then joint: collision")  # recorded with the failure
+    assert len(res.segments[1].diagnostics.tries) == 1
     scene, plan, fake = _two_segment(monkeypatch, offset=0.2, pair_ok=True)
     res = solve_plan(scene, plan, PlanOptions(backtrack=False))
     assert res.success and res.joined == (0,) and [s.segment for s in res.segments] == [0, 1]
+
+
+def test_a_deeper_joint_re_solve_takes_in_earlier_segments(monkeypatch):
+    from parkmind.ocp import sequential
+
+    scene = builtin_scene("bay-reverse-01")
+    plan = ManeuverPlan((PlanSegment(Pose(-3.0, 3.0, 0.0), "forward", "a"), PlanSegment(Pose(0.0, 3.0, 0.0), "forward", "b"),
+                         PlanSegment(scene.goal, "reverse", "in")))
+    fake = _FakeSegments(0.0)
+    fake.anchor0 = plan.segments[0].anchor  # segment 1 solves from segment 0's end; segment 2 never alone
+    chain = _FakeChain(fake, lambda n: n == 3)  # only segments 0-2 together
+    monkeypatch.setattr(sequential, "solve_segment", fake)
+    monkeypatch.setattr(sequential, "solve_chain", chain)
+    monkeypatch.setattr(sequential, "validate", lambda *a, **k: SimpleNamespace(ok=True))
+    monkeypatch.setattr(sequential, "compute_metrics", lambda *a, **k: None)
+    res = solve_plan(scene, plan, PlanOptions(joint_depth=1))
+    assert not res.success and res.failed_segment == 2 and chain.calls == [(1, 2)] and res.joined == (1,)
+    chain.calls.clear()
+    res = solve_plan(scene, plan, PlanOptions(joint_depth=2))
+    assert res.success and chain.calls == [(1, 2), (0, 1, 2)] and res.joined == (1,)
+    with pytest.raises(ValueError, match="joint_depth"):
+        PlanOptions(joint_depth=-1)

@@ -190,7 +190,7 @@ class _Start:
     extended: bool  # the "longer horizon" retry was used
     reason: str
     max_step: float  # [m] travel bound per interval for this try
-    phases: tuple | None = None  # (k, d_a, d_b, lo, hi): two gears joined at knot k, at rest in lo <= (x, y, theta) <= hi (ocp.joint)
+    phases: tuple | None = None  # ((k, d, lo, hi), ...): the gear d up to knot k, at rest there in lo <= (x, y, theta) <= hi (ocp.joint)
 
 
 def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> _Start:
@@ -246,12 +246,15 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
     Xlo[0] = Xhi[0] = x_init
     Xlo[-1, 3] = Xhi[-1, 3] = 0.0
-    if start.phases is not None:  # two gears joined at a cusp knot (ocp.joint)
-        k, d_a, d_b, lo, hi = start.phases
-        for rows, dd in ((slice(1, k), d_a), (slice(k + 1, N), d_b)):
+    if start.phases is not None:  # consecutive segments in one NLP, joined at stops (ocp.joint)
+        first = 0
+        for k, dd, lo, hi in start.phases:
+            rows = slice(first + 1, k)
             Xlo[rows, 3], Xhi[rows, 3] = (0.0 if dd > 0 else -veh.max_speed), (0.0 if dd < 0 else veh.max_speed)
-        Xlo[k, :3], Xhi[k, :3] = lo, hi
-        Xlo[k, 3] = Xhi[k, 3] = 0.0
+            if k < N:  # a stop inside a terminal region; the last phase ends in the segment's own
+                Xlo[k, :3], Xhi[k, :3] = lo, hi
+                Xlo[k, 3] = Xhi[k, 3] = 0.0
+            first = k
     if seg.radius == 0.0:
         Xlo[-1, :2] = Xhi[-1, :2] = [seg.anchor.x, seg.anchor.y]
     Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol

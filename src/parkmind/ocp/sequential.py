@@ -20,8 +20,10 @@ tightened region is a subset of T_i, and it is what the result reports and the v
 
 **Joint re-solve** (our addition too): when segment i+1 still fails, segments i and i+1 are
 solved once as one two-phase NLP from segment i's start, the stop between them free in T_i
-(:func:`parkmind.ocp.joint.solve_pair`); the pair replaces both results only if each part passes
-the checks of its own segment. ``joined`` lists the pairs tried.
+(:func:`parkmind.ocp.joint.solve_chain`; ``joint_depth`` > 1 goes on with i-1..i+1 and so on);
+the chain replaces the results only if each part passes the checks of its own segment. ``joined``
+lists the i of each failure that was re-solved so; the joint tries of a failure are in its
+diagnostics.
 
 The sequence stops at the first segment that fails (its successors would start from a state the
 plan did not intend); the failed segment's best iterate is kept in the partial trajectory and its
@@ -36,7 +38,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_errors, terminal_region_dict
-from parkmind.ocp.joint import solve_pair
+from parkmind.ocp.joint import solve_chain
 from parkmind.ocp.result import SegmentResult
 from parkmind.ocp.segment import SegmentOptions, solve_segment
 from parkmind.ocp.solvers import CasadiSolver, Ipopt
@@ -65,7 +67,11 @@ class PlanOptions:
     transcription: MultipleShooting = field(default_factory=MultipleShooting)
     solver: Ipopt | CasadiSolver = field(default_factory=Ipopt)
     backtrack: bool = True  # re-solve segment i on a tight region when segment i+1 fails (see module doc)
-    joint: bool = True  # then solve segments i and i+1 as one two-gear NLP (ocp.joint)
+    joint_depth: int = 1  # then solve segments i+1-m..i+1 as one NLP, m = 1..joint_depth (ocp.joint; 0: off)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.joint_depth, bool) or not isinstance(self.joint_depth, int) or self.joint_depth < 0:
+            raise ValueError(f"PlanOptions.joint_depth must be an integer >= 0, got {self.joint_depth!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +162,26 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
         solver_time += r.solve_time
         return r
 
+    def joint(i: int, failed: SegmentResult) -> SegmentResult:
+        """Segments i-1, i (then i-2..i, ... up to ``joint_depth``) solved as one NLP; on success the earlier results and
+        starts are replaced and segment i's result is returned, else ``failed`` with the joint
+        tries appended to its diagnostics."""
+        nonlocal solver_time
+        records = []
+        for m in range(1, min(options.joint_depth, i) + 1):
+            chain, record = solve_chain(scene, starts[i - m], grounded[i - m : i + 1], results[i - m : i],
+                                        options.segment, transcription=options.transcription, solver=options.solver)
+            solver_time += record.solve_time
+            records.append(record)
+            if chain is not None:
+                for j, r in zip(range(i - m, i), chain[:-1]):
+                    results[j], starts[j + 1] = r, r.final_state
+                return chain[-1]
+        d = failed.diagnostics
+        diag = replace(d, tries=tuple(d.tries) + tuple(records),
+                       summary=d.summary + "".join(f"; then {r.reason}: {r.status}" for r in records))
+        return replace(failed, diagnostics=diag)
+
     i = 0
     while i < len(grounded):
         res = solve(starts[i], grounded[i])
@@ -169,14 +195,9 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
                 if retry.success:  # keep the tightened segment only when it helped
                     grounded[i - 1], results[i - 1], starts[i] = tight, prev, prev.final_state
                     res = retry
-        if not res.success and options.joint and i > 0 and (i - 1) not in joined:
+        if not res.success and options.joint_depth > 0 and i > 0 and (i - 1) not in joined:
             joined.append(i - 1)
-            pair, record = solve_pair(scene, starts[i - 1], grounded[i - 1], grounded[i], results[i - 1],
-                                      options.segment, transcription=options.transcription, solver=options.solver)
-            solver_time += record.solve_time
-            if pair is not None:
-                results[i - 1], res = pair
-                starts[i] = pair[0].final_state
+            res = joint(i, res)
         results.append(res)
         if not res.success:
             break
