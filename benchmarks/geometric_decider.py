@@ -36,15 +36,17 @@ def scene_specs(suite: str, names: list[str] | None) -> list[str]:
     return (builtin_names() if suite in ("all", "builtin") else []) + (tpcap if suite in ("all", "tpcap") else [])
 
 
-def run_one(spec: str, feedback: bool, max_attempts: int, options: dict) -> dict:
+def run_one(spec: str, feedback: bool, max_attempts: int, options: dict, joint_depth: int = 1) -> dict:
     from parkmind.decision.geometric import GeometricDecider
     from parkmind.decision.online import OnlineOptions, run_online
     from parkmind.io import load_scene
+    from parkmind.ocp.sequential import PlanOptions
 
     scene = load_scene(spec)
     decider = GeometricDecider(options)
     t0 = time.perf_counter()
-    res = run_online(scene, decider, OnlineOptions(max_attempts=max_attempts, feedback=feedback))
+    online = OnlineOptions(max_attempts=max_attempts, feedback=feedback, plan=PlanOptions(joint_depth=joint_depth))
+    res = run_online(scene, decider, online)
     wall = time.perf_counter() - t0
     attempts = []
     for a in res.attempts:
@@ -107,6 +109,7 @@ def main(argv=None) -> int:
     ap.add_argument("--attempts", type=int, default=3)
     ap.add_argument("--jobs", type=int, default=1, help="scenes solved in parallel processes")
     ap.add_argument("--option", action="append", default=[], help="GeometricOptions override key=value (JSON value)")
+    ap.add_argument("--joint-depth", type=int, default=1, help="PlanOptions.joint_depth (docs/ocp.md; 0: off)")
     ap.add_argument("--json", type=Path, help="write per-scene records here")
     ap.add_argument("--verbose", action="store_true", help="print every attempt's notes and feedback")
     args = ap.parse_args(argv)
@@ -119,13 +122,13 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     if args.jobs > 1:
         with ProcessPoolExecutor(args.jobs) as pool:
-            futures = [pool.submit(run_one, s, not args.no_feedback, args.attempts, options) for s in specs]
+            futures = [pool.submit(run_one, s, not args.no_feedback, args.attempts, options, args.joint_depth) for s in specs]
             for f in futures:
                 rows.append(f.result())
                 _print_row(rows[-1], args.verbose)
     else:
         for s in specs:
-            rows.append(run_one(s, not args.no_feedback, args.attempts, options))
+            rows.append(run_one(s, not args.no_feedback, args.attempts, options, args.joint_depth))
             _print_row(rows[-1], args.verbose)
     print()
     print(summarize(rows))

@@ -32,7 +32,7 @@ import numpy as np
 from parkmind.ocp.evaluate import classify, evaluate_iterate, make_diagnostics
 from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates, path_collision
 from parkmind.ocp.result import SegmentResult, TryRecord
-from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start, _trajectory
+from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start, _trajectory, from_iterate
 from parkmind.ocp.signed import SignedTarget
 from parkmind.ocp.solvers import Ipopt
 from parkmind.ocp.transcription import MultipleShooting
@@ -110,14 +110,11 @@ def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[Segment
                    phases=tuple(phases))
     att = _solve(scene, x_init, target, cand, start, th_last, options, transcription, solver)
     spent, iterations = att.solve_time, att.iterations
-    if att.status == "collision":  # the iterate came near pieces its knots did not include: once more from it
-        near = _selection(scene, att.sol["X"][:, :3], options)
-        merged = [a | b for a, b in zip(start.selection, near)]
-        if any(len(m) > len(a) for m, a in zip(merged, start.selection)):
-            start = replace(start, X=att.sol["X"], U=att.sol["U"], T=att.sol["T"], selection=merged,
-                            reason=start.reason + ", re-solved with the pieces its iterate came near")
-            att = _solve(scene, x_init, target, cand, start, th_last, options, transcription, solver)
-            spent, iterations = spent + att.solve_time, iterations + att.iterations
+    widened = from_iterate(scene, start, att, options) if att.status == "collision" else None
+    if widened is not None:  # the iterate came near pieces its knots did not include: once more from it
+        start = replace(widened, reason=f"{start.reason}, then {widened.reason}")
+        att = _solve(scene, x_init, target, cand, start, th_last, options, transcription, solver)
+        spent, iterations = spent + att.solve_time, iterations + att.iterations
     record = replace(att.record, solve_time=spent, iterations=iterations)  # both calls, as one try
     sol, dt_sol = att.sol, float(att.sol["T"]) / N
     results, first, x0 = [], 0, x_init

@@ -295,6 +295,18 @@ def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: flo
     return _Try(record, status, sol, violations, info, solver_status, iterations, solve_time, cost, outcome)
 
 
+def from_iterate(scene, start: _Start, att: _Try, options) -> _Start | None:
+    """``start`` re-solved from ``att``'s iterate with the convex pieces near the iterate that its
+    knots did not include yet, or None when there are none (the re-solve rule of every OCP here)."""
+    near = _selection(scene, att.sol["X"][:, :3], options)
+    merged = [a | b for a, b in zip(start.selection, near)]
+    added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
+    if not added:
+        return None
+    return replace(start, X=att.sol["X"], U=att.sol["U"], T=att.sol["T"], selection=merged,
+                   reason=f"re-solve from the last iterate with {added} more knot/piece pairs")
+
+
 def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, options) -> _Start | None:
     """The retry rule (docs/ocp.md), or None when the schedule is exhausted.
 
@@ -305,12 +317,9 @@ def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, o
        (``retry_n_factor`` x N and x the T bound) on the same guess, then the next candidate."""
     N = len(start.U)
     if att.status == "collision":
-        near = _selection(scene, att.sol["X"][:, :3], options)
-        merged = [a | b for a, b in zip(start.selection, near)]
-        added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
-        if added:
-            return _Start(start.cand, att.sol["X"], att.sol["U"], att.sol["T"], start.T_bounds, merged, start.extended,
-                          f"re-solve from the last iterate with {added} more knot/piece pairs", start.max_step)
+        widened = from_iterate(scene, start, att, options)
+        if widened is not None:
+            return widened
     if att.status != "collision" and not start.extended and transcription.N is None:
         n = max(choose_n(options.retry_n_factor * N * options.step_length, options, options.n_max_retry), N + 1)
         return _fresh_start(scene, x_init, cands, start.cand, n, options.retry_n_factor, True,

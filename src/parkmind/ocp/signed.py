@@ -36,7 +36,7 @@ import select
 import signal
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -47,7 +47,7 @@ from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.guess import T_MIN, KnotGuess, PathGuess, path_collision, speed_profile
 from parkmind.ocp.model import NX, step
 from parkmind.ocp.result import SegmentDiagnostics, TryRecord, _num
-from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start
+from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start, from_iterate
 from parkmind.ocp.solvers import Ipopt, _freeze
 from parkmind.ocp.transcription import MultipleShooting
 from parkmind.plan.types import GroundedSegment
@@ -623,12 +623,7 @@ def solve_signed(
         needed = max(needed, time.perf_counter() - t_try)
         if att.status != "collision":  # solved, or a failure a re-solve from the iterate cannot fix
             break
-        near = _selection(scene, att.sol["X"][:, :3], base)
-        merged = [a | b for a, b in zip(start.selection, near)]
-        added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
-        start = None if not added else replace(
-            start, X=att.sol["X"], U=att.sol["U"], T=att.sol["T"], selection=merged,
-            reason=f"re-solve from the last iterate with {added} more knot/piece pairs")
+        start = from_iterate(scene, start, att, base)
     guess_traj = _as_knot_trajectory(k.X, k.U, k.T)
     if not tries:  # the deadline had already passed
         diag = SegmentDiagnostics(None, (), False, math.nan, math.nan, 0.0, 0.0, math.nan, -1, "", math.nan, (),
