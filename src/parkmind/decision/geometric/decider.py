@@ -29,6 +29,7 @@ from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEv
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
 from parkmind.decision.geometric.maneuver import ManeuverSearch, multi_point_turns
+from parkmind.decision.geometric.pocket import PocketSearch
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
@@ -125,7 +126,10 @@ class GeometricDecider(Decider):
             start_targets = np.array([scene.start.as_array()] + [c.array for c in start_side])
             turns = multi_point_turns(ManeuverSearch(builder, connector, o), scene, ground, from_start,
                                       start_targets, np.array(targets))
-        cands = deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side] + open_area)
+        # shuffles out of a confined goal pocket: finer than the merge below, so they come first, unmerged
+        pocket = PocketSearch(builder, o).candidates(scene.goal.as_array()) if o.pocket_depth > 0 else []
+        cands = pocket + deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side]
+                                     + open_area)
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
         graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
@@ -137,7 +141,7 @@ class GeometricDecider(Decider):
             axis = heading
         else:
             axis = chord / np.hypot(*chord)
-        counts = {k: sum(c.source.startswith(k) for c in cands) for k in ("goal", "start", "open", "bridge", "maneuver")}
+        counts = {k: sum(c.source.startswith(k) for c in cands) for k in ("goal", "start", "open", "bridge", "maneuver", "pocket")}
         model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
                            time.perf_counter() - t0, from_start)
         self._models[scene] = model
@@ -167,7 +171,7 @@ class GeometricDecider(Decider):
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
                  f"{m.counts['start']}, open area {m.counts['open']}, Reeds-Shepp cusps {m.counts['bridge']}, multi-point "
-                 f"turns {m.counts['maneuver']}) + "
+                 f"turns {m.counts['maneuver']}, pocket shuffles {m.counts['pocket']}) + "
                  f"{len(rev.extra)} revised; model built in {m.build_time:.2f} s", *tried]
         notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
         notes += [f"revision: {n}" for n in rev.notes]

@@ -89,6 +89,10 @@ def segment_rationales(scene: Scene, graph: Graph, plan: CandidatePlan, clearanc
             elif node.source == "maneuver-goal":
                 text = (f"{mode} to stop {node.depth} of a multi-point turn out of the goal, read backwards "
                         f"({node.note}; clearance {clear:.2f} m): the goal region only allows short back-and-forth moves")
+            elif node.source == "pocket":
+                text = (f"{mode} to shuffle stop {node.depth} out of the goal pocket, read backwards ({node.note}; "
+                        f"clearance {clear:.2f} m): the slot only allows short moves that end close to the cars "
+                        "in front and behind, each gaining a few degrees")
             elif node.source == "bridge":
                 text = f"{mode} to a gear-change pose of a collision-free Reeds-Shepp maneuver ({node.note}; clearance {clear:.2f} m)"
             elif node.source == "shifted":

@@ -472,6 +472,10 @@ class Planner:
             seg_from, seg_to, seg_gear, seg_reach = x, w_node, -states[sid][1], via[sid]
         if seg_reach is None or not seg_reach.feasible:
             return 2
+        if self.g.nodes[seg_from].source == "pocket" and self.g.nodes[seg_to].source in ("pocket", "goal"):
+            # a shuffle move inside the goal pocket: a guess that loops from a drifted start would
+            # overlap the slot, so the OCP takes its short Hermite guess instead (docs/ocp.md)
+            return 2
         turn = float(wrap_angle(poses[seg_from, 2] - poses[prev, 2]))
         sign = 0.0 if abs(turn) < 1e-6 else math.copysign(1.0, turn)
         args = (keys[seg_from], keys[seg_to], poses[seg_from], poses[seg_to], seg_gear, seg_reach, arrival, sign)
