@@ -106,3 +106,19 @@ def test_the_search_is_deterministic_and_can_be_switched_off():
     with pytest.raises(Exception):
         GeometricOptions(pocket_depth=-1)
     assert np.isfinite([c.clearance for c in ca]).all()
+
+
+def test_a_slot_too_short_for_single_arcs_is_left_with_two_piece_moves():
+    scene, free, search = _search("parallel-04")  # 5.8 m: 1.29 car lengths
+    goal = scene.goal.as_array()
+    _, exits = search.search(goal)
+    assert exits == []  # one arc per move does not get out within pocket_depth shuffles
+    nodes, exits = search.search(goal, two_piece=True)
+    assert exits and max(nodes[j][3] for j in exits) <= OPTIONS.pocket_depth
+    for j in exits[:3]:
+        k = j
+        while k > 0:
+            assert clearances(scene, nodes[k][0][None])[0] >= OPTIONS.swing_margin - 0.02
+            k = nodes[k][1]
+    cands = search.candidates(goal)  # falls back to the two-piece search by itself
+    assert any(c.tight for c in cands) and any(not c.tight for c in cands)

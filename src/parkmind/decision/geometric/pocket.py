@@ -14,7 +14,9 @@ read backwards) breadth-first, gear alternating with every move (a shuffle):
 * a move is one sweep at a constant curvature of the OCP's Dubins radii (straight, 1 and 1/1.3 of
   full lock, both sides), driven until its footprint would come within ``swing_margin`` of the
   scene (at most ``MOVE_LENGTH``); its stops are ``pocket_tight`` before the blocking point and at
-  ``FRACTIONS`` of the free length (at least ``MIN_MOVE``);
+  ``FRACTIONS`` of the free length (at least ``MIN_MOVE``); when no exit is found that way (a
+  slot shorter than about 1.3 car lengths), the search is repeated with two-piece moves too:
+  ``PREFIX`` at one of those curvatures, then another (a driver turning the wheel while rolling);
 * stops closer than ``CELL`` / ``CELL_HEADING`` and reached in the same gear are one node;
 * a stop is an *exit* when one sweep in the other gear brings the footprint to a clearance of at
   least ``pocket_exit`` within ``EXIT_LENGTH`` (out of the pocket, into the lane); exits are not
@@ -22,9 +24,10 @@ read backwards) breadth-first, gear alternating with every move (a shuffle):
 
 The stops of the chains to the first ``pocket_chains`` exits (fewest moves first) become goal-side
 candidates (source ``"pocket"``): each reaches the goal along its chain, and each move between
-two of them is the shortest Dubins path between them, i.e. the OCP's own guess. Where the chain
-leaves the pocket is left to the planner: the exit stop still needs a single-gear connection to
-the rest of the plan. Nothing here is a path search from the start: the search only looks at
+two of them is close to the shortest Dubins path between them, i.e. the OCP's own guess (the
+planner tests that). Two more candidates link a chain to the rest of the plan: the pose of the
+exit sweep with the most room, and the pose where a counter-sweep (after a straight of
+``STRAIGHTEN``) has turned the car parallel to the goal again: the S-curve out of the slot. Nothing here is a path search from the start: the search only looks at
 where a shuffle can stop inside the goal's pocket.
 """
 
@@ -41,6 +44,7 @@ POCKET_LENGTH = 1.5  # [m] the goal is a pocket when every straight move out of 
 MOVE_LENGTH = 3.0  # [m] longest shuffle move considered
 STEP = 0.04  # [m] footprint sampling along a move (the stops are this precise)
 FRACTIONS = (0.25, 0.5, 0.75)  # [-] a move also stops at these fractions of its free length
+PREFIX = 0.25  # [m] first piece of a two-piece move (another curvature after it)
 MIN_MOVE = 0.10  # [m] shorter moves are not stops
 RELIEF = 0.08  # [m] the first part of a move out of the goal only needs C_free (the goal may be tight)
 CELL = 0.05  # [m] stops closer than this ...
@@ -85,15 +89,38 @@ class PocketSearch:
                 return False
         return True
 
-    def _moves(self, pose: np.ndarray, gear: int, relief: float):
-        """Stops of the moves out of ``pose`` in ``gear``: ``(pose, kappa, length)``."""
-        out = []
+    def _moves(self, pose: np.ndarray, gear: int, relief: float, two_piece: bool = False):
+        """Stops of the moves out of ``pose`` in ``gear``: ``(pose, kappa, length, note)``. A move is
+        one arc (or straight), or with ``two_piece`` also ``PREFIX`` of one curvature, then another."""
+        paths = []  # (poses, index where the last piece starts, note words of the first piece)
+        for kappa in self.kappas:
+            paths.append((arc_poses(pose, gear, kappa, MOVE_LENGTH, STEP), 0, kappa, None))
+        if two_piece:
+            for first in self.kappas:
+                head = arc_poses(pose, gear, first, PREFIX, STEP)
+                for kappa in self.kappas:
+                    if kappa != first:
+                        tail = arc_poses(head[-1], gear, kappa, MOVE_LENGTH - PREFIX, STEP)
+                        paths.append((np.vstack([head, tail[1:]]), len(head) - 1, kappa, first))
+        allp = np.vstack([p[0] for p in paths])
+        s = np.concatenate([np.arange(len(p[0])) * STEP for p in paths])
+        ok = self.b.free.free_many(allp, np.where(s <= relief, 0.0, self.o.swing_margin))
         tight = int(round(self.o.pocket_tight / STEP))
-        for kappa, p, n in self._sweeps(pose, gear, MOVE_LENGTH, self.kappas, STEP, relief):
+        out, b0 = [], 0
+        for poses, start, kappa, first in paths:
+            n = _prefix(ok[b0:b0 + len(poses)])
+            b0 += len(poses)
             free = n - 1
-            idx = {free - tight} if n < len(p) else {free}
-            idx |= {int(round(f * free)) for f in FRACTIONS}
-            out += [(p[i].copy(), kappa, i * STEP) for i in sorted(idx) if i * STEP >= MIN_MOVE]
+            if free <= start:
+                continue  # blocked within the first piece (which the one-piece moves cover)
+            idx = {free - tight} if n < len(poses) else {free}
+            idx |= {start + int(round(f * (free - start))) for f in FRACTIONS}
+            for i in sorted(idx):
+                if i > start and i * STEP >= MIN_MOVE:
+                    note = _note(gear, kappa, (i - start) * STEP, self.b.kmax)
+                    if first is not None:
+                        note = f"{_note(gear, first, PREFIX, self.b.kmax)}, then {note.split(' ', 1)[1]}"
+                    out.append((poses[i].copy(), kappa, i * STEP, note))
         return out
 
     def _exit(self, pose: np.ndarray, gear: int):
@@ -112,7 +139,7 @@ class PocketSearch:
         return (int(math.floor(pose[0] / CELL)), int(math.floor(pose[1] / CELL)),
                 int(math.floor(float(wrap_angle(pose[2])) / CELL_HEADING)))
 
-    def search(self, root) -> tuple[list, list[int]]:
+    def search(self, root, two_piece: bool = False) -> tuple[list, list[int]]:
         """Nodes ``(pose, parent, gear, depth, note)`` and the exit nodes, in breadth-first order."""
         root = np.asarray(root, dtype=float)
         nodes = [(root, -1, 0, 0, "")]
@@ -125,12 +152,12 @@ class PocketSearch:
             for i in frontier:
                 pose, _, g, _, _ = nodes[i]
                 for gear in ((1, -1) if g == 0 else (-g,)):
-                    for p, kappa, length in self._moves(pose, gear, RELIEF if i == 0 else 0.0):
+                    for p, kappa, length, note in self._moves(pose, gear, RELIEF if i == 0 else 0.0, two_piece):
                         key = (*self._cell(p), gear)  # the gear decides the next move (a shuffle alternates)
                         if key in seen or len(nodes) >= MAX_NODES:
                             continue
                         seen.add(key)
-                        nodes.append((p, i, gear, depth, _note(gear, kappa, length, self.b.kmax)))
+                        nodes.append((p, i, gear, depth, note))
                         j = len(nodes) - 1
                         out = self._exit(p, -gear)
                         if out is None:
@@ -150,6 +177,8 @@ class PocketSearch:
         if self.o.pocket_chains == 0 or not self.is_pocket(root):
             return []
         nodes, exits = self.search(root)
+        if not exits:  # the slot is too short for single arcs: try moves of two pieces (slower)
+            nodes, exits = self.search(root, two_piece=True)
         out: list[Candidate] = []
         taken: set[int] = set()
         for j in exits[: self.o.pocket_chains]:
