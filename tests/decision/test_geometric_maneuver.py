@@ -123,3 +123,46 @@ def test_the_budget_is_extended_only_while_nothing_joins(dead_end):
     ahead = start + np.array([2.0, 0.0, 0.0])
     t = search.grow(start, goal, field, ahead[None], 20, 1, extended=45)
     assert t.strong == 1 and t.expansions <= 20
+
+
+def test_the_search_out_of_the_goal_can_be_extended_and_resumed(dead_end):
+    scene, free, search = dead_end
+    calls = []
+
+    class Recording:
+        o = GeometricOptions(maneuver_extend=80)
+        last_goal_tree = None
+
+        def grow(self, root, end, field, targets, budget, chains, extended=0, resume=None, join_expanded=True):
+            calls.append((tuple(np.round(root, 6)), budget, extended, resume, join_expanded))
+            return search.grow(root, end, field, targets, 5, chains, 5)  # keep it cheap
+
+        def candidates(self, tree, source, extra=()):
+            return search.candidates(tree, source, extra)
+
+    goal, start = scene.goal.as_array(), scene.start.as_array()
+    rec = Recording()
+    args = (rec, scene, GoalDistance(free, goal[:2]), GoalDistance(free, start[:2]), start[None], goal[None])
+    multi_point_turns(*args)
+    (root_a, budget_a, ext_a, res_a, every_a), (root_b, budget_b, ext_b, _, _) = calls
+    assert root_a == tuple(np.round(goal, 6)) and root_b == tuple(np.round(start, 6))  # out of the goal first
+    assert ext_a == ext_b == 80 and budget_a == budget_b == OPTIONS.maneuver_budget
+    assert res_a is None and every_a and rec.last_goal_tree is not None
+    calls.clear()
+    multi_point_turns(*args, goal_extend=1234, resume=rec.last_goal_tree)
+    (_, _, ext_a, res_a, every_a), (_, _, ext_b, _, _) = calls
+    assert ext_a == 1234 and ext_b == 80 and res_a is not None and not every_a
+
+
+def test_a_resumed_search_grows_the_same_tree_as_one_run(dead_end):
+    scene, free, search = dead_end
+    start, goal = scene.start.as_array(), scene.goal.as_array()
+    field = GoalDistance(free, goal[:2])
+    nowhere = np.array([[1.0e3, 1.0e3, 0.0]])  # nothing joins: the extension decides
+    once = search.grow(start, goal, field, nowhere, 10, 6, extended=40)
+    part = search.grow(start, goal, field, nowhere, 10, 6, extended=15)
+    assert part.expansions == 15
+    resumed = search.grow(start, goal, field, nowhere, 10, 6, extended=40, resume=part)
+    assert resumed is part and resumed.expansions == once.expansions == 40
+    assert np.array_equal(np.array(resumed.poses), np.array(once.poses))
+    assert resumed.parent == once.parent and resumed.gear == once.gear

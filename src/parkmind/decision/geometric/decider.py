@@ -35,7 +35,7 @@ from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph, rs_distance
+from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph, Penalties, rs_distance
 from parkmind.decision.geometric.planner import Planner
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
@@ -43,6 +43,9 @@ from parkmind.errors import ConfigError, ParkmindError
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
+
+
+ESCALATE_OVERLAP = 1.0  # [m] of guess path through the scene in the cheapest plan that extends the goal search
 
 
 @dataclass
@@ -58,6 +61,7 @@ class SceneModel:
     counts: dict[str, int]
     build_time: float  # [s]
     from_start: GoalDistance  # free-space distance from the start (heuristic of the search from the goal)
+    escalated: bool = False  # the search out of the goal was extended (maneuver_goal_extend)
 
 
 class GeometricDecider(Decider):
@@ -121,18 +125,27 @@ class GeometricDecider(Decider):
         bridge = rs_bridges(builder, free, sources, targets, o.edge_margin, o.bridge_pairs, o.swing_margin)
         connector = Connector(free, o.radius_factors, o.sample_spacing, o.hermite)
         # multi-point turns: chains of stops out of either end that join the other side
-        turns: list = []
-        if o.maneuver_budget > 0:
-            start_targets = np.array([scene.start.as_array()] + [c.array for c in start_side])
-            turns = multi_point_turns(ManeuverSearch(builder, connector, o), scene, ground, from_start,
-                                      start_targets, np.array(targets))
+        start_targets = np.array([scene.start.as_array()] + [c.array for c in start_side])
+        search = ManeuverSearch(builder, connector, o)
+
+        def turns_with(goal_extend: int, resume=None) -> list:
+            if o.maneuver_budget == 0:
+                return []
+            return multi_point_turns(search, scene, ground, from_start, start_targets, np.array(targets), goal_extend,
+                                     resume)
+
         # shuffles out of a confined goal pocket: finer than the merge below, so they come first, unmerged
         pocket = PocketSearch(builder, o).candidates(scene.goal.as_array()) if o.pocket_depth > 0 else []
-        cands = pocket + deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side]
-                                     + open_area)
         start = builder.make(scene.start.as_array(), "start", note="the start pose")
         goal = builder.make(scene.goal.as_array(), "goal", note="the goal pose")
-        graph = Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground)
+
+        def graph_with(turns: list) -> tuple[Graph, dict]:
+            cands = pocket + deduplicate(goal_side[: o.max_goal_side] + turns + bridge + start_side[: o.max_start_side]
+                                         + open_area)
+            counts = {k: sum(c.source.startswith(k) for c in cands)
+                      for k in ("goal", "start", "open", "bridge", "maneuver", "pocket")}
+            return Graph(start, goal, cands, scene.vehicle.min_turning_radius, ground), counts
+
         # "beyond the goal" (knowledge tag stage:far_side): along the start heading if it points
         # towards the goal, else along start -> goal
         heading = np.array([math.cos(scene.start.theta), math.sin(scene.start.theta)])
@@ -141,11 +154,35 @@ class GeometricDecider(Decider):
             axis = heading
         else:
             axis = chord / np.hypot(*chord)
-        counts = {k: sum(c.source.startswith(k) for c in cands) for k in ("goal", "start", "open", "bridge", "maneuver", "pocket")}
-        model = SceneModel(free, builder, connector, graph, EdgeCache(connector), axis, counts,
-                           time.perf_counter() - t0, from_start)
+        cache = EdgeCache(connector)
+        graph, counts = graph_with(turns_with(o.maneuver_extend))
+        escalated = False
+        if o.maneuver_budget > 0 and o.maneuver_goal_extend > o.maneuver_extend:
+            # if the cheapest plan through these candidates needs a guess that cuts through the scene,
+            # a maneuver is missing: search longer out of the goal (a turn-around in front of a bay)
+            probe = self._probe(scene, graph, cache, axis, from_start)
+            overlap = math.inf if probe is None else sum(st.reach.colliding for st in probe.steps if not st.reach.feasible)
+            if overlap >= ESCALATE_OVERLAP and not search.last_goal_tree.joined:
+                graph, counts = graph_with(turns_with(o.maneuver_goal_extend, search.last_goal_tree))
+                escalated = True
+        model = SceneModel(free, builder, connector, graph, cache, axis, counts,
+                           time.perf_counter() - t0, from_start, escalated)
         self._models[scene] = model
         return model
+
+    def _probe(self, scene: Scene, graph: Graph, cache: EdgeCache, axis: np.ndarray,
+               from_start: GoalDistance) -> CandidatePlan | None:
+        """The cheapest plan through ``graph`` with no knowledge and no revision (as a first proposal)."""
+        rules = read_rules((), scene)
+        o = self.options
+        penalties = Penalties(similar_position=o.similar_position, similar_heading=o.similar_heading)  # no history
+        backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
+        for back in (backward, not backward):
+            planner = Planner(graph, cache, self.options, rules.constraints, penalties, axis, back, from_start)
+            plan, _ = planner.search(deadline=time.perf_counter() + self.options.time_budget)
+            if plan is not None:
+                return plan
+        return None
 
     # -- decision step ------------------------------------------------------------------------
     def propose(self, scene: Scene, context: DecisionContext) -> Proposal:
@@ -171,7 +208,8 @@ class GeometricDecider(Decider):
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
                  f"{m.counts['start']}, open area {m.counts['open']}, Reeds-Shepp cusps {m.counts['bridge']}, multi-point "
-                 f"turns {m.counts['maneuver']}, pocket shuffles {m.counts['pocket']}) + "
+                 f"turns {m.counts['maneuver']}{' (goal search extended)' if m.escalated else ''}, pocket shuffles "
+                 f"{m.counts['pocket']}) + "
                  f"{len(rev.extra)} revised; model built in {m.build_time:.2f} s", *tried]
         notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
         notes += [f"revision: {n}" for n in rev.notes]

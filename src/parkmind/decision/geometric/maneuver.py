@@ -25,7 +25,9 @@ stop of the goal search (each reaches the goal along its chain). The stops of th
 with the goal chains they meet, and of the chains that end closest to the other end become
 candidates (sources ``"maneuver"`` and ``"maneuver-goal"``); the planner decides whether to
 use them. A search ends after ``maneuver_chains`` strong joins, ``WEAK_FACTOR`` times as many
-joins, or ``maneuver_budget`` expansions (``maneuver_extend`` while nothing has joined).
+joins, or ``maneuver_budget`` expansions (``maneuver_extend`` while nothing has joined; the search out
+of the goal ``maneuver_goal_extend``: its stops are what the search out of the start joins, and a
+turn-around in front of a bay can take thousands of them).
 
 Every node is a stop of arcs the car drives; the moves between them are left to the OCP, and no
 dense path is sampled for anchors (it is not Hybrid A*: there is no lattice of short primitives
@@ -57,6 +59,7 @@ WEAK_FACTOR = 3  # [-] the search stops at ``chains`` strong joins or this many 
 MIN_MOVE = 0.30  # [m] shorter moves are not stops (fragile)
 STEP = 0.15  # [m] footprint sampling along a move (the stops are this precise)
 STRAIGHTS = (0.0, 1.5, 3.5)  # [m] a move may start with a straight of this length, then the arc
+JOIN_SLACK = 2.0  # [m] see ManeuverSearch.grow(join_expanded=False)
 
 
 @dataclass
@@ -72,6 +75,7 @@ class Tree:
     strong: int = 0  # joins that keep edge_margin
     expansions: int = 0
     bound: np.ndarray | None = None  # [m] lower bound to the other end, per node
+    state: tuple | None = None  # where the best-first search stopped (to continue it)
 
     def add(self, pose, parent: int, gear: int, note: str) -> int:
         self.poses.append(pose)
@@ -112,6 +116,7 @@ class ManeuverSearch:
         self.o = options
         kmax = builder.kmax
         self.kappas = [0.0] + [s * kmax / f for f in options.radius_factors[:2] for s in (1.0, -1.0)]
+        self.last_goal_tree: Tree | None = None  # the last search out of the goal (to resume it)
 
     def moves(self, pose: np.ndarray, gear: int, relief: float):
         """Stops of single-gear moves out of ``pose`` in ``gear``: ``(pose, length, note)``. A move
@@ -166,28 +171,37 @@ class ManeuverSearch:
         return out
 
     def grow(self, root: np.ndarray, end: np.ndarray, field: GoalDistance, targets: np.ndarray,
-             budget: int, chains: int, extended: int = 0) -> "Tree":
+             budget: int, chains: int, extended: int = 0, resume: "Tree | None" = None,
+             join_expanded: bool = True) -> "Tree":
         """Best-first tree of stops out of ``root`` until ``chains`` nodes join ``targets`` ``(M, 3)``
         (poses that reach ``end`` by construction, ``end`` among them) or ``budget`` expansions
-        (``extended`` while nothing has joined yet)."""
+        (``extended`` while nothing has joined yet). ``resume``: a tree an earlier call grew with
+        the same arguments, continued under the new limits (the same tree as growing it at once).
+        Without ``join_expanded`` an expanded stop tries to join only if it is within
+        ``JOIN_SLACK`` of the closest bound so far (children closer than any before always try):
+        the long extension out of the goal, whose joins the search out of the start makes."""
         o = self.o
         r_min = self.b.scene.vehicle.min_turning_radius
 
         def bound(poses: np.ndarray) -> np.ndarray:
             return np.maximum(rs_distance(end, poses, r_min), field.distance(poses[:, :2]))
 
-        t = Tree([np.asarray(root, dtype=float)], [-1], [0], [""], [0])
-        travel = [0.0]
-        hs = [float(bound(t.poses[0][None])[0])]
-        seen: set[tuple] = {self._cell(t.poses[0])}
-        heap = [(0.0, 0)]
-        expansions = 0
-        best_h = math.inf
+        if resume is not None and resume.state is not None:
+            t = resume
+            travel, hs, seen, heap, expansions, best_h = t.state
+        else:
+            t = Tree([np.asarray(root, dtype=float)], [-1], [0], [""], [0])
+            travel = [0.0]
+            hs = [float(bound(t.poses[0][None])[0])]
+            seen: set[tuple] = {self._cell(t.poses[0])}
+            heap = [(0.0, 0)]
+            expansions = 0
+            best_h = math.inf
         while (heap and t.strong < chains and len(t.joined) < WEAK_FACTOR * chains
                and (expansions < budget or (not t.joined and expansions < extended))):
             _, i = heapq.heappop(heap)
             expansions += 1
-            if i != 0:
+            if i != 0 and (join_expanded or hs[i] <= best_h + JOIN_SLACK):
                 k = self._joins(t.poses[i], t.gear[i], targets)
                 if k is not None:
                     t.join(i, *k)
@@ -221,6 +235,7 @@ class ManeuverSearch:
                 heapq.heappush(heap, (tr + MANEUVER_WEIGHT * float(hk), new))
         t.expansions = expansions
         t.bound = np.array(hs)
+        t.state = (travel, hs, seen, heap, expansions, best_h)
         return t
 
     def candidates(self, t: "Tree", source: str, extra: list[int] = ()) -> list[Candidate]:
@@ -269,13 +284,20 @@ class ManeuverSearch:
 
 
 def multi_point_turns(search: ManeuverSearch, scene, to_goal: GoalDistance, to_start: GoalDistance,
-                      start_side: np.ndarray, goal_side: np.ndarray) -> list[Candidate]:
+                      start_side: np.ndarray, goal_side: np.ndarray, goal_extend: int | None = None,
+                      resume: Tree | None = None) -> list[Candidate]:
     """Both searches: out of the goal (time-reversed) towards the start-side poses, then out of the
     start towards the goal-side poses and every stop of the goal tree (each reaches the goal
-    along its chain); a start stop that joins a goal stop brings that stop's chain along."""
+    along its chain); a start stop that joins a goal stop brings that stop's chain along. The search
+    out of the goal expands up to ``goal_extend`` stops while none has joined (default
+    ``maneuver_extend``, as the search out of the start); ``resume`` continues the goal tree of an
+    earlier call (``search.last_goal_tree``) instead of growing it again."""
     o = search.o
     start, goal = scene.start.as_array(), scene.goal.as_array()
-    back = search.grow(goal, start, to_start, start_side, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)
+    extend = o.maneuver_extend if goal_extend is None else goal_extend
+    back = search.grow(goal, start, to_start, start_side, o.maneuver_budget, o.maneuver_chains, extend, resume,
+                       join_expanded=resume is None)
+    search.last_goal_tree = back
     offset = len(goal_side)
     targets = np.vstack([goal_side, np.array(back.poses[1:])]) if len(back.poses) > 1 else goal_side
     fwd = search.grow(start, goal, to_goal, targets, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)

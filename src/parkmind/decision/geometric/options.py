@@ -51,6 +51,7 @@ class GeometricOptions:
     maneuver_budget: int = 300  # [-] expansions of each multi-point-turn search (0: off), see maneuver.py
     maneuver_chains: int = 12  # [-] joined chains of stops kept per multi-point-turn search
     maneuver_extend: int = 800  # [-] ... expansions while no stop has joined yet (the hard scenes)
+    maneuver_goal_extend: int = 3000  # [-] ... of the search out of the goal (a turn-around before a bay)
     pocket_depth: int = 6  # [-] shuffle moves out of a confined goal pocket, at most (0: off), see pocket.py
     pocket_tight: float = 0.02  # [m] a shuffle move stops this close before its blocking point
     pocket_exit: float = 0.50  # [m] footprint clearance that counts as out of the pocket
