@@ -173,16 +173,25 @@ class GeometricDecider(Decider):
     def _probe(self, scene: Scene, graph: Graph, cache: EdgeCache, axis: np.ndarray,
                from_start: GoalDistance) -> CandidatePlan | None:
         """The cheapest plan through ``graph`` with no knowledge and no revision (as a first proposal)."""
-        rules = read_rules((), scene)
         o = self.options
         penalties = Penalties(similar_position=o.similar_position, similar_heading=o.similar_heading)  # no history
+        return self._cheapest(graph, cache, read_rules((), scene).constraints, penalties, axis, from_start)[0]
+
+    def _cheapest(self, graph: Graph, cache: EdgeCache, constraints, penalties, axis: np.ndarray,
+                  from_start: GoalDistance) -> tuple[CandidatePlan | None, list[str], Planner]:
+        """The search, grown from the more confined end (fewer connections to test there), the other
+        direction only if that finds nothing: (plan or None, one note per search, the last planner)."""
+        o = self.options
         backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
+        plan, tried, planner = None, [], None
         for back in (backward, not backward):
-            planner = Planner(graph, cache, self.options, rules.constraints, penalties, axis, back, from_start)
-            plan, _ = planner.search(deadline=time.perf_counter() + self.options.time_budget)
+            planner = Planner(graph, cache, o, constraints, penalties, axis, back, from_start)
+            plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
+            tried.append(f"search {'from the goal' if back else 'from the start'}: {stats.status}, "
+                         f"{stats.expansions} states, {stats.edges_evaluated} connections estimated, {stats.time:.2f} s")
             if plan is not None:
-                return plan
-        return None
+                break
+        return plan, tried, planner
 
     # -- decision step ------------------------------------------------------------------------
     def propose(self, scene: Scene, context: DecisionContext) -> Proposal:
@@ -193,17 +202,8 @@ class GeometricDecider(Decider):
             rules = read_rules(tuple(context.knowledge), scene)
             rev = Reviser(scene, m.free, o, m.connector).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
-            # grow the search from the more confined end (fewer connections to test there); the
-            # other direction only if that finds nothing
-            backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
-            plan, tried, planner = None, [], None
-            for back in (backward, not backward):
-                planner = Planner(graph, m.cache, o, rules.constraints, rev.penalties, m.side_axis, back, m.from_start)
-                plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
-                tried.append(f"search {'from the goal' if back else 'from the start'}: {stats.status}, "
-                             f"{stats.expansions} states, {stats.edges_evaluated} connections estimated, {stats.time:.2f} s")
-                if plan is not None:
-                    break
+            plan, tried, planner = self._cheapest(graph, m.cache, rules.constraints, rev.penalties, m.side_axis,
+                                                  m.from_start)
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
