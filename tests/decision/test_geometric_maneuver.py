@@ -7,12 +7,16 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from parkmind.decision.base import DecisionContext
 from parkmind.decision.geometric import GeometricDecider, GeometricOptions
 from parkmind.decision.geometric.candidates import CandidateBuilder
 from parkmind.decision.geometric.heuristic import GoalDistance
-from parkmind.decision.geometric.maneuver import JOIN_MARGIN, MIN_MOVE, ManeuverSearch, multi_point_turns
+from parkmind.decision.geometric.maneuver import (JOIN_MARGIN, MIN_MOVE, TARGET_HEADING, ManeuverSearch, _thin,
+                                                  multi_point_turns)
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.geometry import clearances
 from parkmind.scene.builtin import builtin_scene
@@ -166,3 +170,61 @@ def test_a_resumed_search_grows_the_same_tree_as_one_run(dead_end):
     assert resumed is part and resumed.expansions == once.expansions == 40
     assert np.array_equal(np.array(resumed.poses), np.array(once.poses))
     assert resumed.parent == once.parent and resumed.gear == once.gear
+
+
+def _cells(poses, cell):
+    return [(int(np.floor(p[0] / cell)), int(np.floor(p[1] / cell)),
+             int(np.floor(float(wrap_angle(p[2])) / (cell * TARGET_HEADING)))) for p in poses]
+
+
+def test_thinning_keeps_the_first_stop_of_each_cell():
+    poses = np.array([[0.10, 0.10, 0.00],   # cell A
+                      [0.20, 0.30, 0.05],   # cell A again: dropped
+                      [0.60, 0.10, 0.00],   # next cell in x
+                      [0.10, 0.10, 1.00],   # cell A's position, another heading cell
+                      [0.15, 0.12, 0.02]])  # cell A: dropped
+    assert _thin(poses, 0.5).tolist() == [0, 2, 3]
+    assert _thin(poses, 0.0).tolist() == [0, 1, 2, 3, 4]  # 0: every stop
+    assert _thin(np.zeros((0, 3)), 0.5).tolist() == []
+
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(np.float64, st.tuples(st.integers(1, 40), st.just(3)),
+              elements=st.floats(-6.0, 6.0, allow_nan=False)),
+       st.sampled_from([0.25, 0.5, 1.0]))
+def test_thinning_covers_every_cell_once(poses, cell):
+    keep = _thin(poses, cell)
+    assert np.all(np.diff(keep) > 0)  # sorted, no repeats: the goal tree's order is kept
+    kept = _cells(poses[keep], cell)
+    assert len(set(kept)) == len(kept) and set(kept) == set(_cells(poses, cell))
+    first = {}
+    for i, c in enumerate(_cells(poses, cell)):
+        first.setdefault(c, i)
+    assert sorted(first.values()) == keep.tolist()
+
+
+def test_the_start_search_targets_the_thinned_goal_tree(dead_end):
+    scene, free, search = dead_end
+    seen = []
+
+    class Recording:
+        o = OPTIONS
+        last_goal_tree = None
+
+        def grow(self, root, end, field, targets, budget, chains, extended=0, resume=None, join_expanded=True):
+            tree = search.grow(root, end, field, targets, 40, chains, 40)
+            seen.append((targets, tree))
+            return tree
+
+        def candidates(self, tree, source, extra=()):
+            return search.candidates(tree, source, extra)
+
+    goal, start = scene.goal.as_array(), scene.start.as_array()
+    multi_point_turns(Recording(), scene, GoalDistance(free, goal[:2]), GoalDistance(free, start[:2]),
+                      start[None], goal[None])
+    (_, back), (targets, _) = seen
+    stops = np.array(back.poses[1:])
+    assert len(stops) > 5
+    expected = stops[_thin(stops, OPTIONS.maneuver_target_cell)]
+    assert 1 < len(expected) < len(stops)  # the 0.5 m cells do merge stops of the 0.25 m tree
+    assert np.array_equal(targets[0], goal) and np.array_equal(targets[1:], expected)

@@ -52,6 +52,7 @@ MARK = math.radians(30.0)  # [rad] a move also offers a stop at every this much 
 MANEUVER_WEIGHT = 2.5  # [-] f = travel + w x lower bound to the other end
 CELL = 0.25  # [m] stops closer than this ...
 CELL_HEADING = math.radians(6.0)  # [rad] ... and with headings closer than this are one node
+TARGET_HEADING = math.radians(24.0)  # [rad/m] heading cell of the start search's targets per metre of position cell
 JOIN_TRIES = 3  # [-] exact tests of the shortest screened connections per expanded node
 JOIN_RADIUS = 12.0  # [m] targets farther than this (straight-line) are not tried (a join is a short move)
 JOIN_MARGIN = 0.02  # [m] clearance a weak join keeps (below edge_margin: the planner prices the rest)
@@ -299,7 +300,20 @@ def multi_point_turns(search: ManeuverSearch, scene, to_goal: GoalDistance, to_s
                        join_expanded=resume is None)
     search.last_goal_tree = back
     offset = len(goal_side)
-    targets = np.vstack([goal_side, np.array(back.poses[1:])]) if len(back.poses) > 1 else goal_side
+    stops = _thin(np.array(back.poses[1:]), o.maneuver_target_cell) if len(back.poses) > 1 else np.zeros(0, int)
+    targets = np.vstack([goal_side, np.array(back.poses)[stops + 1]]) if len(stops) else goal_side
     fwd = search.grow(start, goal, to_goal, targets, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)
-    met = [k - offset + 1 for _, k in fwd.joined if k >= offset]
+    met = [int(stops[k - offset]) + 1 for _, k in fwd.joined if k >= offset]
     return search.candidates(fwd, "maneuver") + search.candidates(back, "maneuver-goal", met)
+
+
+def _thin(poses: np.ndarray, cell: float) -> np.ndarray:
+    """Indices of ``poses`` ``(N, 3)`` that are the first in their cell of ``cell`` [m] and
+    ``cell x TARGET_HEADING`` [rad] (all of them if ``cell`` is 0): the join screens of the start
+    search cost per target, and neighbouring stops of the goal tree join alike."""
+    if cell <= 0.0 or len(poses) == 0:
+        return np.arange(len(poses))
+    keys = np.column_stack([np.floor(poses[:, :2] / cell),
+                            np.floor(wrap_angle(poses[:, 2]) / (cell * TARGET_HEADING))]).astype(np.int64)
+    _, first = np.unique(keys, axis=0, return_index=True)
+    return np.sort(first)

@@ -52,6 +52,8 @@ class GeometricOptions:
     maneuver_chains: int = 12  # [-] joined chains of stops kept per multi-point-turn search
     maneuver_extend: int = 800  # [-] ... expansions while no stop has joined yet (the hard scenes)
     maneuver_goal_extend: int = 3000  # [-] ... of the search out of the goal (a turn-around before a bay)
+    maneuver_target_cell: float = 0.5  # [m] the goal tree's stops, one per cell of this size (and 24 deg per
+    # metre of it), are the start search's targets (0: every stop), see maneuver.py
     pocket_depth: int = 6  # [-] shuffle moves out of a confined goal pocket, at most (0: off), see pocket.py
     pocket_tight: float = 0.02  # [m] a shuffle move stops this close before its blocking point
     pocket_exit: float = 0.50  # [m] footprint clearance that counts as out of the pocket
