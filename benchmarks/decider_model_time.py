@@ -39,20 +39,20 @@ def main() -> None:
     args = ap.parse_args()
     variants = args.variant or [""]
     scene = load_scene(args.scene)
-    times: dict[str, list[tuple[float, float]]] = {v: [] for v in variants}
+    walls: dict[str, list[float]] = {v: [] for v in variants}
     for r in range(args.repeats):
         for v in variants:
             decider = GeometricDecider(parse_variant(v))
             t, c = time.perf_counter(), time.process_time()
             model = decider.model(scene)
             wall, cpu = time.perf_counter() - t, time.process_time() - c
-            times[v].append((wall, cpu))
+            walls[v].append(wall)
             print(f"run {r + 1} [{v or 'defaults'}]: wall {wall:.1f} s, cpu {cpu:.1f} s, "
                   f"escalated {model.escalated}, candidates {model.counts}", flush=True)
     print(f"\n{args.scene}: median over {args.repeats} interleaved runs")
     for v in variants:
-        walls = [w for w, _ in times[v]]
-        print(f"  [{v or 'defaults'}] wall {statistics.median(walls):.1f} s (min {min(walls):.1f}, max {max(walls):.1f})")
+        w = walls[v]
+        print(f"  [{v or 'defaults'}] wall {statistics.median(w):.1f} s (min {min(w):.1f}, max {max(w):.1f})")
 
 
 if __name__ == "__main__":

@@ -300,10 +300,11 @@ def multi_point_turns(search: ManeuverSearch, scene, to_goal: GoalDistance, to_s
                        join_expanded=resume is None)
     search.last_goal_tree = back
     offset = len(goal_side)
-    stops = _thin(np.array(back.poses[1:]), o.maneuver_target_cell) if len(back.poses) > 1 else np.zeros(0, int)
-    targets = np.vstack([goal_side, np.array(back.poses)[stops + 1]]) if len(stops) else goal_side
+    stops = np.array(back.poses[1:]).reshape(-1, 3)  # node k + 1 of the goal tree is stop k
+    keep = _thin(stops, o.maneuver_target_cell)
+    targets = np.vstack([goal_side, stops[keep]])
     fwd = search.grow(start, goal, to_goal, targets, o.maneuver_budget, o.maneuver_chains, o.maneuver_extend)
-    met = [int(stops[k - offset]) + 1 for _, k in fwd.joined if k >= offset]
+    met = [int(keep[k - offset]) + 1 for _, k in fwd.joined if k >= offset]
     return search.candidates(fwd, "maneuver") + search.candidates(back, "maneuver-goal", met)
 
 
