@@ -52,3 +52,8 @@ class PlanFormatError(ParkmindError, ValueError):
 
 class ConfigError(ParkmindError, TypeError):
     """An options/parameters object got an unknown key or a value of the wrong type."""
+
+
+class KnowledgeFormatError(SceneFormatError):
+    """A knowledge base, entry, predicate or knowledge delta is malformed (file, field and what
+    to change in the message, like :class:`SceneFormatError`)."""

@@ -4,6 +4,8 @@ A suite is one item or several joined by commas (``builtin,tpcap:/data/tpcap``);
 
 * ``builtin``: every built-in scene (:func:`parkmind.scene.builtin.builtin_names` order);
   ``builtin:<family>`` only that family (``builtin:clutter``);
+* ``train``: the training suite of the offline knowledge loop (``train-<family>-NNN``,
+  :mod:`parkmind.scene.builtin.training`); ``train:<family>`` only that family;
 * ``tpcap:<folder>``: the TPCAP cases ``Case*.csv`` in ``<folder>`` (Case1, Case2, ..., Case12);
 * a folder path: every ``.json`` and ``.csv`` scene file in it (not recursive);
 * anything else: one scene spec for :func:`parkmind.io.load_scene` (a built-in name or a
@@ -30,7 +32,8 @@ from parkmind.io.reader import SUFFIXES
 from parkmind.io.scene_json import scene_to_json
 from parkmind.scene.scene import Scene
 
-SUITE_HELP = ("builtin, builtin:<family>, tpcap:<folder>, a folder of .json/.csv scene files, or scene names/files; "
+SUITE_HELP = ("builtin, builtin:<family>, train, train:<family>, tpcap:<folder>, a folder of .json/.csv scene files, "
+              "or scene names/files; "
               "several joined by commas")
 
 
@@ -82,6 +85,17 @@ def _item_specs(item: str) -> list[tuple[str, str]]:
         if not names:
             families = sorted({fam for fam, _ in INSTANCES.values()})
             raise ConfigError(f"suite item {item!r}: no built-in family {family!r}; families: {', '.join(families)}")
+        return [(n, n) for n in names]
+    if item == "train" or item.startswith("train:"):
+        from parkmind.scene.builtin.training import RANGES, training_names
+
+        family = item.split(":", 1)[1] if ":" in item else None
+        if family is not None and family not in RANGES:
+            raise ConfigError(f"suite item {item!r}: no family {family!r}; families: {', '.join(RANGES)}")
+        names = training_names(family)
+        if not names:
+            raise ConfigError(f"suite item {item!r}: the training suite is empty (no manifest shipped; "
+                              "`parkmind scenes generate` writes one)")
         return [(n, n) for n in names]
     if item == "tpcap":
         raise ConfigError("suite 'tpcap' needs the folder of the TPCAP cases: --suite tpcap:PATH (e.g. tpcap:../shared/data/tpcap)")

@@ -56,15 +56,16 @@ from parkmind.errors import ConfigError
 from parkmind.knowledge.base import EMPTY
 
 MANIFEST_FORMAT = "parkmind-bench/1"
-NO_KNOWLEDGE_NEEDS_KB = ("ablation no-knowledge needs --kb FILE with a non-empty knowledge base: without one the "
-                         "full method already runs with the empty base")
+NO_KNOWLEDGE_NEEDS_KB = ("ablation no-knowledge needs a non-empty knowledge base (--kb FILE or the shipped one): "
+                         "with the empty base the full method already is the no-knowledge variant")
 TRANSCRIPTS_DIR = "transcripts"
 
 
 @dataclass(frozen=True)
 class BenchConfig:
-    """What is benchmarked (see the module docstring); ``kb`` is a knowledge-base JSON file
-    (None: the empty base, as in the paper's zero-shot setting); ``ablations`` are keys of
+    """What is benchmarked (see the module docstring); ``kb`` is a knowledge-base JSON file,
+    ``"shipped"`` (the evolved base that ships with parkmind, the default) or ``"empty"`` / None
+    (the paper's zero-shot setting); ``ablations`` are keys of
     :data:`~parkmind.bench.tasks.ABLATIONS` (Table II variants of SE-LLM-OCP, besides the full
     method)."""
 
@@ -75,7 +76,7 @@ class BenchConfig:
     simulate: bool = False
     budget: float = 60.0
     attempts: int = DEFAULT_ATTEMPTS
-    kb: str | None = None
+    kb: str | None = "shipped"
     ablations: tuple[str, ...] = ()
 
     def check(self) -> None:
@@ -99,7 +100,7 @@ class BenchConfig:
         check_ablations(self.ablations)
         if self.ablations and not any(p in DECIDER_PLANNERS for p in self.planners):
             raise ConfigError(f"ablations apply to {', '.join(DECIDER_PLANNERS)} only; add it to --planners")
-        if "no-knowledge" in self.ablations and self.kb is None:
+        if "no-knowledge" in self.ablations and self.kb in (None, "empty"):
             raise ConfigError(NO_KNOWLEDGE_NEEDS_KB)
         if any(p in DECIDER_PLANNERS for p in self.planners):
             if d.name == "openai" and not (d.base_url and d.model):
@@ -189,11 +190,12 @@ def _now() -> str:
 
 
 def _knowledge(config: BenchConfig) -> tuple[str, str | None]:
-    if config.kb is None:
-        return EMPTY.version, None
-    from parkmind.knowledge.store import load_knowledge
+    from parkmind.knowledge.store import knowledge_path, resolve_knowledge
 
-    return load_knowledge(config.kb).version, str(Path(config.kb).resolve())
+    knowledge = resolve_knowledge(config.kb)
+    if knowledge.version == EMPTY.version:
+        return EMPTY.version, None
+    return knowledge.version, knowledge_path(config.kb)
 
 
 def _prepare_folder(out: Path, config: BenchConfig, entries: list[SceneEntry], kb_version: str,

@@ -16,7 +16,13 @@ traceback}``, keeping whatever finished before it. The record format is in docs/
 
 Planners are the names of :data:`parkmind.planning.PLANNERS` or ``"module:attribute"``, a
 callable importable in the worker processes that returns a :class:`~parkmind.planning.Planner`
-(your own planner benchmarked on the same scenes, validator and controller).
+(your own planner benchmarked on the same scenes, validator and controller); a callable with a
+``knowledge`` parameter receives the run's knowledge base.
+
+With ``detail`` (the offline knowledge loop sets it) the record also holds ``attempts_detail``:
+per attempt of SE-LLM-OCP a compact summary (:func:`attempt_summary`) of the proposal, its
+rationales and notes, the failure evidence, the feedback and the validation errors — what a
+failure dossier is made of — and ``knowledge_retrieved``, the entries the decider received.
 """
 
 from __future__ import annotations
@@ -139,6 +145,7 @@ class RunTask:
     kb_path: str | None = None
     transcript_dir: str | None = None
     ablation: str | None = None
+    detail: bool = False
 
     @property
     def options(self) -> dict:
@@ -159,6 +166,8 @@ class RunTask:
         }
         if self.ablation is not None:
             d["ablation"] = self.ablation
+        if self.detail:
+            d["detail"] = True
         return d
 
     @property
@@ -199,7 +208,11 @@ def build_planner(task: RunTask):
     from parkmind.planning import Planner, make_planner
 
     if ":" in task.planner:
-        planner = resolve_plugin(task.planner)()
+        factory = resolve_plugin(task.planner)
+        if _takes_knowledge(factory):
+            planner = factory(knowledge=_read_knowledge(task))
+        else:
+            planner = factory()
         if not isinstance(planner, Planner):
             raise ConfigError(f"planner {task.planner!r} returned {type(planner).__name__}, not a parkmind Planner")
         return planner
@@ -214,14 +227,7 @@ def build_planner(task: RunTask):
     from parkmind.ocp.grounding import GroundingParams
     from parkmind.ocp.sequential import PlanOptions
 
-    knowledge = EMPTY
-    if task.kb_path is not None and task.ablation != "no-knowledge":
-        from parkmind.knowledge.store import load_knowledge
-
-        knowledge = load_knowledge(task.kb_path)
-    if knowledge.version != task.kb_version:
-        raise ConfigError(f"knowledge base {task.kb_path or '(empty)'} has version {knowledge.version}, but this "
-                          f"benchmark fixed {task.kb_version}; the knowledge base changed during the benchmark")
+    knowledge = _read_knowledge(task)
     spec = task.decider or DeciderSpec()
     options = OnlineOptions(max_attempts=task.attempts or DEFAULT_ATTEMPTS, feedback=task.ablation != "no-feedback",
                             plan=PlanOptions(grounding=GroundingParams(
@@ -244,7 +250,56 @@ def build_planner(task: RunTask):
     return make_planner(task.planner, decider=decider, options=options, knowledge=knowledge)
 
 
+def _takes_knowledge(factory) -> bool:
+    import inspect
+
+    try:
+        return "knowledge" in inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _read_knowledge(task: RunTask):
+    """The run's knowledge base (the empty one for the no-knowledge ablation), checked against
+    the version the benchmark fixed."""
+    knowledge = EMPTY
+    if task.kb_path is not None and task.ablation != "no-knowledge":
+        from parkmind.knowledge.store import load_knowledge
+
+        knowledge = load_knowledge(task.kb_path)
+    if knowledge.version != task.kb_version:
+        raise ConfigError(f"knowledge base {task.kb_path or '(empty)'} has version {knowledge.version}, but this "
+                          f"benchmark fixed {task.kb_version}; the knowledge base changed during the benchmark")
+    return knowledge
+
+
 # -- the record ----------------------------------------------------------------------------------
+NOTES_KEPT = 16  # [-] proposal notes kept per attempt in a detailed record
+TEXT_KEPT = 4000  # [characters] of feedback text kept per attempt in a detailed record
+
+
+def attempt_summary(attempt: dict) -> dict:
+    """The compact form of one attempt dict (``AttemptRecord.to_dict``) for failure dossiers:
+    no trajectories or solver arrays, only what explains the outcome."""
+    segments = attempt.get("segments") or []
+    validation = attempt.get("validation") or {}
+    return {
+        "index": attempt.get("index"),
+        "status": attempt.get("status"),
+        "success": attempt.get("success"),
+        "plan": attempt.get("plan"),
+        "proposal_error": attempt.get("proposal_error"),
+        "proposal_notes": list(attempt.get("proposal_notes") or [])[:NOTES_KEPT],
+        "segment_status": [s.get("status") for s in segments],
+        "evidence": attempt.get("evidence"),
+        "feedback": None if attempt.get("feedback") is None else str(attempt["feedback"])[:TEXT_KEPT],
+        "validation_errors": list(validation.get("errors") or [])[:NOTES_KEPT],
+        "timing": attempt.get("timing"),
+        "error": None if attempt.get("error") is None else str(attempt["error"])[-TEXT_KEPT:],
+    }
+
+
+
 def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="milliseconds")
 
@@ -338,6 +393,9 @@ def execute(task: RunTask, *, executor: str = "inline") -> dict:
         if result.plan is not None:
             rec["anchors"] = [scene.to_world(g.anchor).as_list() for g in result.grounded]
         rec["outcome"] = "validated" if result.success else "failed"
+        if task.detail:
+            rec["attempts_detail"] = [attempt_summary(a) for a in result.attempts]
+            rec["knowledge_retrieved"] = result.extra.get("knowledge_retrieved", [])
         stage = "execute"
         if task.simulate and result.success and result.trajectory is not None and len(result.trajectory) >= 2:
             from parkmind.control import ControllerParams, Disturbances, simulate

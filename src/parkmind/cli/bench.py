@@ -88,10 +88,11 @@ def bench_command(
                                                    "an earlier openai benchmark."),
     runs: int = typer.Option(3, "--runs", min=1, help="Runs per scene for a stochastic decider (openai)."),
     attempts: int = typer.Option(3, "--attempts", min=1, help="Planning attempts per se-llm-ocp run."),
-    kb: Optional[Path] = typer.Option(None, "--kb", help="Knowledge base JSON (default: empty), fixed for the benchmark."),
+    kb: str = typer.Option("shipped", "--kb", help="Knowledge base fixed for the benchmark: a JSON file, `shipped` "
+                                                   "(the evolved base that ships with parkmind, default) or `empty`."),
     ablations: str = typer.Option("", "--ablations",
                                   help="Table II: comma-separated se-llm-ocp variants run besides the full method: "
-                                       "no-knowledge (empty knowledge base; needs --kb), no-feedback, "
+                                       "no-knowledge (the empty knowledge base instead of --kb), no-feedback, "
                                        "no-soft-constraints."),
     simulate: bool = typer.Option(False, "--simulate", help="Execute validated plans in closed loop (Stanley-PID)."),
     budget: float = typer.Option(60.0, "--budget", min=0.001, help="Wall-clock planning budget per run [s]."),
@@ -117,7 +118,7 @@ def bench_command(
         suite=suite, planners=_names(planners), ablations=_names(ablations),
         decider=DeciderSpec(decider, base_url=base_url, model=model, image=image,
                             transcript=None if transcript is None else str(transcript)),
-        runs=runs, simulate=simulate, budget=budget, attempts=attempts, kb=None if kb is None else str(kb))
+        runs=runs, simulate=simulate, budget=budget, attempts=attempts, kb=kb)
     config.check()
     ex = make_executor(executor, workers=workers, address=ray_address, fresh_workers=fresh_workers)
     console = Console(stderr=True)

@@ -99,3 +99,11 @@ from parkmind.cli.bench import bench_command, report_command  # noqa: E402
 
 app.command("bench")(bench_command)
 app.command("report")(report_command)
+
+from parkmind.cli.knowledge import kb_app  # noqa: E402
+
+app.add_typer(kb_app, name="kb")
+
+from parkmind.cli.evolve import evolve_command  # noqa: E402
+
+app.command("evolve")(evolve_command)

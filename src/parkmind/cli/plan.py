@@ -16,7 +16,7 @@ from parkmind.cli.simulate import gif_path
 from parkmind.decision.online import OnlineOptions, run_online
 from parkmind.decision.registry import make_decider
 from parkmind.io import load_scene, write_result_json
-from parkmind.knowledge import EMPTY
+from parkmind.knowledge.store import resolve_knowledge
 from parkmind.ocp.grounding import GroundingParams
 from parkmind.ocp.sequential import PlanOptions
 
@@ -36,7 +36,8 @@ def plan_command(
     feedback: bool = typer.Option(True, "--feedback/--no-feedback", help="Failure feedback between attempts."),
     soft_constraints: bool = typer.Option(True, "--soft-constraints/--no-soft-constraints",
                                           help="Adaptive terminal regions (Algorithm 1), or every endpoint a task goal."),
-    kb: Optional[Path] = typer.Option(None, "--kb", help="Knowledge base JSON (default: empty)."),
+    kb: str = typer.Option("shipped", "--kb", help="Knowledge base: a JSON file, `shipped` (the evolved base that "
+                                                   "ships with parkmind, default) or `empty` (zero-shot)."),
     record: Optional[Path] = typer.Option(None, "--record", help="Write the LLM transcript (JSONL) here."),
     transcript: Optional[Path] = typer.Option(None, "--transcript", help="Transcript to replay (--decider replay)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
@@ -52,11 +53,7 @@ def plan_command(
     sc = load_scene(scene)
     if planner != "se-llm-ocp":
         _plan_baseline(sc, planner, budget, out=out, png=png, simulate=simulate, gif=gif)
-    knowledge = EMPTY
-    if kb is not None:
-        from parkmind.knowledge.store import load_knowledge
-
-        knowledge = load_knowledge(kb)
+    knowledge = resolve_knowledge(kb)
     dec = make_decider(decider, base_url=base_url, model=model, image=image, record=record, transcript=transcript)
     options = OnlineOptions(max_attempts=attempts, feedback=feedback, time_budget=budget,
                             plan=PlanOptions(grounding=GroundingParams(soft_constraints=soft_constraints)))

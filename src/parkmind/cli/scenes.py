@@ -17,6 +17,7 @@ import typer
 
 from parkmind.geometry import clearance_radius, signed_clearance
 from parkmind.io import load_scene, scene_to_dict, write_scene_json
+from parkmind.knowledge.features import FEATURES, scene_features
 from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
 from parkmind.scene.certify import GENEROUS_BUDGET
 from parkmind.scene.pose import Pose
@@ -96,6 +97,7 @@ def scene_summary(scene: Scene, *, rho_cap: float = RHO_CAP) -> dict:
         "rho_cap_m": rho_cap,
         "start": pose_summary(scene, scene.start, rho_cap=rho_cap),
         "goal": pose_summary(scene, scene.goal, rho_cap=rho_cap),
+        "features": scene_features(scene).to_dict(),
     }
 
 
@@ -139,6 +141,12 @@ def summary_lines(summary: dict) -> list[str]:
             ("  clearance", f"{value} m (nearest: {nearest})"),
             ("  rho", f"{p['rho_m']:.3f} m (cap {summary['rho_cap_m']:g} m)"),
         ]
+    rows.append(("features", "(from the geometry; knowledge retrieval matches these, docs/knowledge.md)"))
+    for name, value in summary.get("features", {}).items():
+        unit = FEATURES[name].unit
+        text = (f"{value:.3f}" if isinstance(value, float) else str(value).lower() if isinstance(value, bool)
+                else str(value))
+        rows.append((f"  {name}", text + (f" {unit}" if unit not in ("", "-") else "")))
     width = max(len(k) for k, _ in rows)
     return [f"{k.ljust(width)}  {v}" for k, v in rows]
 
@@ -281,3 +289,24 @@ def certify_scenes(
     if failed:
         typer.echo(f"uncertified or stale: {', '.join(failed)}", err=True)
         raise typer.Exit(1)
+
+
+@scenes_app.command("generate")
+def generate_scenes(
+    out: Path = typer.Option(..., "--out", "-o", help="Write the training manifest (JSON) here."),
+    count: int = typer.Option(30, "--count", min=1, help="Samples per family."),
+    seed: int = typer.Option(16, "--seed", help="Seed of the sampler."),
+    workers: int = typer.Option(1, "--workers", min=1, help="Processes that certify in parallel."),
+    budget: float = typer.Option(60.0, "--budget", min=1.0, help="Budget of the fine certification rung [s]."),
+) -> None:
+    """Sample the training suite of `parkmind evolve` from the family generators, keep the certified scenes."""
+    from parkmind.evolve.training import generate_training
+    from parkmind.knowledge.store import write_json_atomic
+
+    def line(r: dict) -> None:
+        state = f"kept ({r['certified_by']}, {r.get('gear_changes')} gear changes)" if r["kept"] else r["reason"]
+        typer.echo(f"{r['name']:24s} {state}"[:160])
+
+    manifest = generate_training(count, seed, workers=workers, budget=budget, progress=line)
+    write_json_atomic(out, manifest)
+    typer.echo(f"wrote {out}: {len(manifest['instances'])} kept, {len(manifest['dropped'])} dropped")

@@ -5,7 +5,9 @@ Every attempt is recorded (:class:`AttemptRecord`): the proposal with its ration
 there was none), the grounded plan, the per-segment solver results, the validation errors and
 the feedback text. With ``feedback=False`` (the paper's "w/o failure feedback" ablation) later
 proposals get no diagnostics but the same attempt budget. Knowledge is retrieved once per run
-from a fixed knowledge-base version (the empty base by default).
+from a fixed knowledge-base version (the empty base by default; callers such as ``parkmind plan``
+pass the shipped evolved base): the retrieved entries, with their scores and matched predicates,
+are what every decision step receives and what the result records (``knowledge_retrieved``).
 
 Nothing raises out of :func:`run_online` for bad decider output: a proposal without a plan, a
 decider that raises, or a solver back-end error each become a failed attempt.
@@ -91,6 +93,7 @@ class OnlineResult:
     attempts: tuple[AttemptRecord, ...]
     final: PlanResult | None
     timing: dict[str, float]
+    retrieved: tuple = ()  # the knowledge.retrieval.Retrieved entries every decision step received
 
     def to_dict(self, scene: Scene) -> dict:
         """The result JSON of ``parkmind plan``: the low-level result of ``final`` (or nulls)
@@ -108,6 +111,7 @@ class OnlineResult:
             "planner": "se-llm-ocp",
             "decider": self.decider,
             "knowledge_version": self.knowledge_version,
+            "knowledge_retrieved": [r.to_dict() for r in self.retrieved],
             "attempts": [a.to_dict(scene) for a in self.attempts],
             "timing": dict(self.timing),
         })
@@ -182,4 +186,4 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
         "feedback": sum(a.timing["feedback"] for a in attempts),
     }
     return OnlineResult(status == "validated", status, decider.describe(), knowledge.version, tuple(attempts),
-                        final, timing)
+                        final, timing, entries)

@@ -8,7 +8,8 @@ A plan is JSON in the scene's *world* frame (metres, radians)::
 :class:`PlanSegmentModel` (strict numbers: no strings, no booleans, no NaN/inf; unknown keys are
 rejected so that typos do not pass silently), then checks the plan against the scene:
 
-* 1 to :data:`MAX_SEGMENTS` segments;
+* 1 to :data:`MAX_SEGMENTS` segments for an LLM reply, up to :data:`MAX_SEGMENTS_EXTENDED` for a
+  plan file or result (the embedded decider's cap may be raised by knowledge);
 * every anchor position ``(x, y)`` lies in the workspace W (closed polygon);
 * the last anchor is the goal: within :data:`GOAL_POSITION_TOL` and :data:`GOAL_HEADING_TOL`
   (wrapped difference); it is then snapped to the goal exactly.
@@ -35,7 +36,8 @@ from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene.pose import Pose, wrap_angle
 from parkmind.scene.scene import Scene
 
-MAX_SEGMENTS = 8  # [-] longest plan accepted (the paper's plans have 1-4 segments)
+MAX_SEGMENTS = 8  # [-] longest plan an LLM may propose (the paper's plans have 1-4 segments)
+MAX_SEGMENTS_EXTENDED = 12  # [-] longest plan of any source: knowledge may raise the embedded decider's cap to it
 GOAL_POSITION_TOL = 0.05  # [m] last anchor vs goal position; within it the anchor is snapped
 GOAL_HEADING_TOL = math.radians(1.0)  # [rad] last anchor vs goal heading (wrapped)
 MAX_ERRORS_REPORTED = 6  # [-] structural problems listed in one PlanFormatError message
@@ -60,12 +62,15 @@ class PlanModel(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    segments: Annotated[list[PlanSegmentModel], Field(min_length=1, max_length=MAX_SEGMENTS)]
+    segments: Annotated[list[PlanSegmentModel], Field(min_length=1, max_length=MAX_SEGMENTS_EXTENDED)]
 
 
-def plan_json_schema() -> dict:
-    """JSON schema of a plan (for LLM structured output or documentation)."""
-    return PlanModel.model_json_schema()
+def plan_json_schema(max_segments: int = MAX_SEGMENTS) -> dict:
+    """JSON schema of a plan (for LLM structured output or documentation), at most
+    ``max_segments`` segments (an LLM's cap by default)."""
+    schema = PlanModel.model_json_schema()
+    schema["properties"]["segments"]["maxItems"] = max_segments
+    return schema
 
 
 # -- error messages ------------------------------------------------------------------------------
@@ -85,7 +90,7 @@ def _describe(err: dict) -> str:
         if kind == "too_short":
             return "must contain at least one segment"
         if kind == "too_long":
-            return f"has {len(value)} segments; at most MAX_SEGMENTS = {MAX_SEGMENTS} are allowed"
+            return f"has {len(value)} segments; at most MAX_SEGMENTS_EXTENDED = {MAX_SEGMENTS_EXTENDED} are allowed"
         if kind == "list_type":
             return f"must be a list of segment objects, got {type(value).__name__}"
     if kind == "extra_forbidden":
@@ -116,9 +121,12 @@ def _error(problems: list[str], source: str | None) -> PlanFormatError:
 
 
 # -- public API ----------------------------------------------------------------------------------
-def parse_plan(data: Any, scene: Scene, *, source: str | None = None) -> ManeuverPlan:
+def parse_plan(data: Any, scene: Scene, *, source: str | None = None,
+               max_segments: int = MAX_SEGMENTS_EXTENDED) -> ManeuverPlan:
     """Validate a plan given as a dict (or JSON text) in world coordinates and return it in the
-    scene's local frame, the last anchor snapped to the goal.
+    scene's local frame, the last anchor snapped to the goal. ``max_segments``: the longest plan
+    accepted (plan files and results: :data:`MAX_SEGMENTS_EXTENDED`; LLM replies:
+    :data:`MAX_SEGMENTS`).
 
     Raises :class:`PlanFormatError` listing every structural problem (up to
     :data:`MAX_ERRORS_REPORTED`) with its segment index and field.
@@ -133,6 +141,9 @@ def parse_plan(data: Any, scene: Scene, *, source: str | None = None) -> Maneuve
     except ValidationError as exc:
         raise _error([f"{_loc_to_field(e['loc'])}: {_describe(e)}" for e in exc.errors()], source) from None
 
+    if len(model.segments) > max_segments:
+        raise _error([f"segments: has {len(model.segments)} segments; at most MAX_SEGMENTS = {max_segments} are "
+                      "allowed"], source)
     ox, oy = scene.origin
     segments: list[PlanSegment] = []
     problems: list[str] = []

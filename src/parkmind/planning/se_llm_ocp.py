@@ -91,6 +91,7 @@ def result_from_online(name: str, scene: Scene, online: OnlineResult, budget: Bu
         extra={"failed_segment": None if final is None else final.failed_segment,
                "backtracked": [] if final is None else list(final.backtracked),
                "joined": [] if final is None else list(final.joined),
-               "knowledge_version": online.knowledge_version},
+               "knowledge_version": online.knowledge_version,
+               "knowledge_retrieved": [r.to_dict() for r in online.retrieved]},
         raw=online,
     )

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 import numpy as np
@@ -35,7 +35,8 @@ from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.graph import GOAL, START, CandidatePlan, EdgeCache, Graph, Penalties, rs_distance
+from parkmind.decision.geometric.graph import (GOAL, START, CandidatePlan, Constraints, EdgeCache, Graph, Penalties,
+                                              rs_distance)
 from parkmind.decision.geometric.planner import Planner
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
@@ -61,6 +62,7 @@ class SceneModel:
     counts: dict[str, int]
     build_time: float  # [s]
     from_start: GoalDistance  # free-space distance from the start (heuristic of the search from the goal)
+    options: GeometricOptions  # what it was built with (the decider's options + knowledge overrides)
     escalated: bool = False  # the search out of the goal was extended (maneuver_goal_extend)
 
 
@@ -80,17 +82,26 @@ class GeometricDecider(Decider):
         else:
             raise ConfigError(f"GeometricDecider options must be GeometricOptions or a mapping, got {type(options).__name__}")
         self.options: GeometricOptions = options
-        self._models: "weakref.WeakKeyDictionary[Scene, SceneModel]" = weakref.WeakKeyDictionary()
+        # per scene: one model per set of knowledge overrides (usually one)
+        self._models: "weakref.WeakKeyDictionary[Scene, dict[tuple, SceneModel]]" = weakref.WeakKeyDictionary()
 
     def describe(self) -> dict:
         return {"name": self.name, "deterministic": self.deterministic, "options": self.options.to_dict()}
 
     # -- per-scene model ------------------------------------------------------------------------
-    def model(self, scene: Scene) -> SceneModel:
-        """The cached :class:`SceneModel` of ``scene`` (built on first use)."""
-        if scene in self._models:
-            return self._models[scene]
-        o = self.options
+    def effective_options(self, overrides: Mapping[str, Any] | None = None) -> GeometricOptions:
+        """The decider's options with the knowledge overrides applied (``KnowledgeRules.options``)."""
+        if not overrides:
+            return self.options
+        return GeometricOptions.from_mapping({**self.options.to_dict(), **overrides})
+
+    def model(self, scene: Scene, overrides: Mapping[str, Any] | None = None) -> SceneModel:
+        """The cached :class:`SceneModel` of ``scene`` under the knowledge ``overrides`` (built on first use)."""
+        key = tuple(sorted((overrides or {}).items()))
+        per_scene = self._models.setdefault(scene, {})
+        if key in per_scene:
+            return per_scene[key]
+        o = self.effective_options(overrides)
         t0 = time.perf_counter()
         free = FreeSpace(scene, o.sdf_resolution)
         builder = CandidateBuilder(scene, free, o)
@@ -160,34 +171,41 @@ class GeometricDecider(Decider):
         if o.maneuver_budget > 0 and o.maneuver_goal_extend > o.maneuver_extend:
             # if the cheapest plan through these candidates needs a guess that cuts through the scene,
             # a maneuver is missing: search longer out of the goal (a turn-around in front of a bay)
-            probe = self._probe(scene, graph, cache, axis, from_start)
-            overlap = math.inf if probe is None else sum(st.reach.colliding for st in probe.steps if not st.reach.feasible)
+            if o.maneuver_escalate_always:
+                overlap = math.inf
+            else:
+                probe = self._probe(scene, graph, cache, axis, from_start, o)
+                overlap = math.inf if probe is None else sum(st.reach.colliding for st in probe.steps
+                                                             if not st.reach.feasible)
             if overlap >= ESCALATE_OVERLAP and not search.last_goal_tree.joined:
                 graph, counts = graph_with(turns_with(o.maneuver_goal_extend, search.last_goal_tree))
                 escalated = True
         model = SceneModel(free, builder, connector, graph, cache, axis, counts,
-                           time.perf_counter() - t0, from_start, escalated)
-        self._models[scene] = model
+                           time.perf_counter() - t0, from_start, o, escalated)
+        per_scene[key] = model
         return model
 
     def _probe(self, scene: Scene, graph: Graph, cache: EdgeCache, axis: np.ndarray,
-               from_start: GoalDistance) -> CandidatePlan | None:
+               from_start: GoalDistance, options: GeometricOptions) -> CandidatePlan | None:
         """The cheapest plan through ``graph`` with no knowledge and no revision (as a first proposal)."""
-        o = self.options
+        o = options
         penalties = Penalties(similar_position=o.similar_position, similar_heading=o.similar_heading)  # no history
-        return self._cheapest(graph, cache, read_rules((), scene).constraints, penalties, axis, from_start)[0]
+        return self._cheapest(graph, cache, Constraints(), penalties, axis, from_start, o)[0]
 
     def _cheapest(self, graph: Graph, cache: EdgeCache, constraints, penalties, axis: np.ndarray,
-                  from_start: GoalDistance) -> tuple[CandidatePlan | None, list[str], Planner]:
+                  from_start: GoalDistance, options: GeometricOptions
+                  ) -> tuple[CandidatePlan | None, list[str], Planner]:
         """The search, grown from the more confined end (fewer connections to test there), the other
         direction only if that finds nothing: (plan or None, one note per search, the last planner)."""
-        o = self.options
+        o = options
         backward = bool(graph.clearance[GOAL] <= graph.clearance[START])
         plan, tried, planner = None, [], None
         for back in (backward, not backward):
             planner = Planner(graph, cache, o, constraints, penalties, axis, back, from_start)
             plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
-            tried.append(f"search {'from the goal' if back else 'from the start'}: {stats.status}, "
+            tried.append(f"search {'from the goal' if back else 'from the start'}"
+                         f"{' for the sequence ' + _letters(constraints.sequence) if constraints.sequence else ''}: "
+                         f"{stats.status}, "
                          f"{stats.expansions} states, {stats.edges_evaluated} connections estimated, {stats.time:.2f} s")
             if plan is not None:
                 break
@@ -196,14 +214,24 @@ class GeometricDecider(Decider):
     # -- decision step ------------------------------------------------------------------------
     def propose(self, scene: Scene, context: DecisionContext) -> Proposal:
         t0 = time.perf_counter()
-        o = self.options
         try:
-            m = self.model(scene)
-            rules = read_rules(tuple(context.knowledge), scene)
+            rules = read_rules(tuple(context.knowledge), self.options)
+            m = self.model(scene, rules.options)
+            o = m.options
             rev = Reviser(scene, m.free, o, m.connector).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
-            plan, tried, planner = self._cheapest(graph, m.cache, rules.constraints, rev.penalties, m.side_axis,
-                                                  m.from_start)
+            plan, tried = None, []
+            for sequence in rules.constraints.sequences_first:  # knowledge: these gear sequences first
+                constrained = replace(rules.constraints, sequence=sequence)
+                plan, notes, planner = self._cheapest(graph, m.cache, constrained, rev.penalties, m.side_axis,
+                                                      m.from_start, o)
+                tried += notes
+                if plan is not None:
+                    break
+            if plan is None:
+                plan, notes, planner = self._cheapest(graph, m.cache, rules.constraints, rev.penalties, m.side_axis,
+                                                      m.from_start, o)
+                tried += notes
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "
@@ -212,6 +240,8 @@ class GeometricDecider(Decider):
                  f"{m.counts['pocket']}) + "
                  f"{len(rev.extra)} revised; model built in {m.build_time:.2f} s", *tried]
         notes += [f"knowledge: {a}" for a in rules.applied] + [f"knowledge ignored: {a}" for a in rules.ignored]
+        if rules.options:
+            notes.append("knowledge options: " + ", ".join(f"{k}={v}" for k, v in sorted(rules.options.items())))
         notes += [f"revision: {n}" for n in rev.notes]
         if plan is None:
             return Proposal(plan=None, error="geometric decider found no plan: no sequence of at most "
@@ -246,15 +276,19 @@ class GeometricDecider(Decider):
 
         base = describe_evidence(evidence)
         try:
-            m = self.model(scene)
+            m = self.model(scene, read_rules(tuple(context.knowledge), self.options).options)
             probe = DecisionContext(attempt=context.attempt, max_attempts=context.max_attempts,
                                     history=((evidence.plan, Feedback("", evidence)),), feedback_enabled=True)
-            notes = Reviser(scene, m.free, self.options, m.connector).revision(probe).notes
+            notes = Reviser(scene, m.free, m.options, m.connector).revision(probe).notes
             notes = [n for n in notes if "no feedback" not in n]
             text = diagnosis(scene, evidence, base, notes)
         except ParkmindError as exc:
             text = f"{base}\n(maneuver-level diagnosis unavailable: {exc})"
         return Feedback(text=text, evidence=evidence)
+
+
+def _letters(gears) -> str:
+    return "".join("F" if d > 0 else "R" for d in gears)
 
 
 def _signature(plan: CandidatePlan) -> str:

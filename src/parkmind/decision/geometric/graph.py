@@ -52,6 +52,11 @@ class Constraints:
     max_gear_changes: int | None = None
     stage: str | None = None  # "far_side", "near_side", "open_side": where the last staging pose lies
     stage_forbidden: frozenset[str] = frozenset()
+    stage_box: tuple[float, float, float, float] | None = None  # [m] x0, x1, y0, y1 in the goal frame
+    stage_boxes_forbidden: tuple[tuple[float, float, float, float], ...] = ()  # [m] boxes it must avoid
+    sequences_first: tuple[tuple[int, ...], ...] = ()  # gear sequences (+1/-1) searched before the free search
+    sequences_forbidden: frozenset[tuple[int, ...]] = frozenset()  # gear sequences never proposed
+    sequence: tuple[int, ...] | None = None  # this search proposes exactly this gear sequence
 
 
 @dataclass

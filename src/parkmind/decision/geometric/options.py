@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any, Mapping
 
 from parkmind.errors import ConfigError
-from parkmind.plan.schema import MAX_SEGMENTS
+from parkmind.plan.schema import MAX_SEGMENTS, MAX_SEGMENTS_EXTENDED
 
 
 TREE_RANKS = ("both", "reeds_shepp", "dubins")
@@ -52,6 +52,7 @@ class GeometricOptions:
     maneuver_chains: int = 12  # [-] joined chains of stops kept per multi-point-turn search
     maneuver_extend: int = 800  # [-] ... expansions while no stop has joined yet (the hard scenes)
     maneuver_goal_extend: int = 3000  # [-] ... of the search out of the goal (a turn-around before a bay)
+    maneuver_escalate_always: bool = False  # extend the goal search for every scene, not only when needed
     maneuver_target_cell: float = 0.5  # [m] the goal tree's stops, one per cell of this size (and 24 deg per
     # metre of it), are the start search's targets (0: every stop), see maneuver.py
     pocket_depth: int = 6  # [-] shuffle moves out of a confined goal pocket, at most (0: off), see pocket.py
@@ -61,7 +62,7 @@ class GeometricOptions:
     max_goal_side: int = 220  # [-] goal-side candidates kept (rollouts first, then the back-and-forth levels)
     max_start_side: int = 160  # [-] start-side candidates kept
     # -- search and ranking
-    max_segments: int = 8  # [-] longest plan proposed (the plan schema's MAX_SEGMENTS)
+    max_segments: int = MAX_SEGMENTS  # [-] longest plan proposed (knowledge may raise it to MAX_SEGMENTS_EXTENDED)
     segment_cost: float = 3.0  # [m] per segment (each stop costs time)
     gear_change_cost: float = 4.0  # [m] per gear change
     anchor_clearance_good: float = 1.0  # [m] anchor footprint clearance that earns no penalty (rho_cap)
@@ -122,9 +123,9 @@ class GeometricOptions:
         for name in ("sample_spacing", "rollout_step", "swing_step", "open_spacing", "sdf_resolution", "max_edge_length"):
             if getattr(self, name) <= 0.0:
                 raise ConfigError(f"GeometricOptions.{name} must be > 0, got {getattr(self, name)}")
-        if not 1 <= self.max_segments <= MAX_SEGMENTS:
-            raise ConfigError(f"GeometricOptions.max_segments must lie in 1..{MAX_SEGMENTS} (the plan schema's "
-                              f"MAX_SEGMENTS), got {self.max_segments}")
+        if not 1 <= self.max_segments <= MAX_SEGMENTS_EXTENDED:
+            raise ConfigError(f"GeometricOptions.max_segments must lie in 1..{MAX_SEGMENTS_EXTENDED} (the plan "
+                              f"schema's MAX_SEGMENTS_EXTENDED), got {self.max_segments}")
         if min(self.radius_factors) < 1.0:
             raise ConfigError(f"GeometricOptions.radius_factors must be >= 1 (x R_min), got {self.radius_factors}")
         if self.overlap_margin > self.edge_margin:

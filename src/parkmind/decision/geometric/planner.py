@@ -106,8 +106,16 @@ class Planner:
         self.side = None
         if side_axis is not None:
             self.side = (graph.poses[:, :2] - graph.poses[GOAL, :2]) @ side_axis  # > 0: beyond the goal
+        # staging boxes (knowledge): every node's reference point in the goal's frame
+        goal = graph.poses[GOAL]
+        rel = graph.poses[:, :2] - goal[:2]
+        cos_g, sin_g = math.cos(goal[2]), math.sin(goal[2])
+        self.goal_frame = np.stack([rel[:, 0] * cos_g + rel[:, 1] * sin_g, -rel[:, 0] * sin_g + rel[:, 1] * cos_g], axis=1)
         self.goal_confinement = float(np.clip(1.0 - clear[GOAL] / o.anchor_clearance_good, 0.0, 1.0))
         self.max_segments = min(o.max_segments, constraints.max_segments or o.max_segments)
+        self.sequence = constraints.sequence  # an exact gear sequence (real order), or None
+        if self.sequence is not None:
+            self.max_segments = min(self.max_segments, len(self.sequence))
         # heuristic: lower bound of the remaining cost from a node to the search's destination
         if backward:
             rs = graph.rs_from(START)
@@ -137,9 +145,19 @@ class Planner:
                 return True
         return False
 
+    def _in_box(self, u: int, box: tuple[float, float, float, float]) -> bool:
+        x, y = self.goal_frame[u]
+        return box[0] <= x <= box[1] and box[2] <= y <= box[3]
+
     def _stage_ok(self, u: int) -> bool:
-        """Knowledge rule on the last staging pose (the start of the final segment)."""
-        if self.side is None or u == START:
+        """Knowledge rules on the last staging pose (the start of the final segment)."""
+        if u == START:
+            return True
+        if self.c.stage_box is not None and not self._in_box(u, self.c.stage_box):
+            return False
+        if any(self._in_box(u, box) for box in self.c.stage_boxes_forbidden):
+            return False
+        if self.side is None:
             return True
         far = self.side[u] > 0.0
         openest = self.g.clearance[u] >= 0.5 * self.o.anchor_clearance_good
@@ -349,8 +367,14 @@ class Planner:
             mask = self.usable & (idx != x) & (idx != src)
             if k + 1 == self.max_segments:
                 mask &= idx == dst
+            elif self.sequence is not None:
+                mask &= idx != dst  # an exact sequence ends at its last segment only
+            gears = (1, -1)
+            if self.sequence is not None:  # the gear of the next step is fixed by the sequence
+                real = self.sequence[len(self.sequence) - 1 - k] if self.backward else self.sequence[k]
+                gears = (-real if self.backward else real,)
             out_f, out_y, out_d = [], [], []
-            for d in (1, -1):
+            for d in gears:
                 # the real segment's guess is the forward Dubins path x -> y for d = +1, y -> x for
                 # d = -1, in either search direction; the screen gives its length and overlap
                 passes, dist, _, colliding = scr[0] if d > 0 else scr[1]
@@ -421,7 +445,9 @@ class Planner:
             _, y, d, r, gc = rest
             _, _, k, changes = states[sid]
             nk, nch = k + 1, changes + (1 if gear not in (0, d) else 0)
-            if any(k2 <= nk and c2 <= nch and cost2 <= gc + 1e-9 for k2, c2, cost2 in closed.get((y, d), [])):
+            exact_k = self.sequence is not None  # with a fixed sequence, fewer segments is not "better"
+            if any((k2 == nk if exact_k else k2 <= nk) and c2 <= nch and cost2 <= gc + 1e-9
+                   for k2, c2, cost2 in closed.get((y, d), [])):
                 continue
             states.append((y, d, nk, nch))
             g_cost.append(gc)
@@ -431,7 +457,7 @@ class Planner:
             expansions += 1
             if y == dst:
                 plan = self._backtrack(new, states, parent, via, g_cost, expansions)
-                if self._plan_banned(plan):
+                if self._plan_banned(plan) or plan.gears in self.c.sequences_forbidden:
                     continue  # not closed: a different plan may still get there this way
                 self.last_states = states
                 return plan, expansions, estimated, "found"

@@ -62,7 +62,7 @@ class LLMSettings:
     image: bool = True
     temperature: float | None = DEFAULT_TEMPERATURE
     response_format: ResponseFormat = "auto"
-    decision_template: str = "decision.v1"
+    decision_template: str = "decision.v2"
     feedback_template: str = "feedback.v1"
     scene_template: str = "scene.v1"
     image_size_px: int = IMAGE_SIZE_PX  # [px]

@@ -52,7 +52,7 @@ class PromptSet:
     scene: PromptTemplate
 
     @classmethod
-    def load(cls, decision: str = "decision.v1", feedback: str = "feedback.v1", scene: str = "scene.v1") -> "PromptSet":
+    def load(cls, decision: str = "decision.v2", feedback: str = "feedback.v1", scene: str = "scene.v1") -> "PromptSet":
         return cls(load_template(decision), load_template(feedback), load_template(scene))
 
     def describe(self) -> dict:
@@ -139,9 +139,14 @@ def _knowledge_block(context: DecisionContext, t: PromptTemplate) -> str:
     if not context.knowledge:
         return t.render("knowledge_none")
     none = "(none)"
-    entries = [t.render("knowledge_entry", id=e.id, scene_description=e.scene_description or none,
-                        allowed="; ".join(e.allowed) or none, forbidden="; ".join(e.forbidden) or none)
-               for e in context.knowledge]
+    entries = []
+    for item in context.knowledge:
+        e = getattr(item, "entry", item)  # a retrieval result (with the matched predicates) or an entry
+        values = dict(id=e.id, scene_description=e.scene_description or none,
+                      allowed="; ".join(e.allowed) or none, forbidden="; ".join(e.forbidden) or none)
+        if "$matched" in t.sections["knowledge_entry"]:
+            values["matched"] = "; ".join(getattr(item, "matched", ())) or "(no conditions: applies everywhere)"
+        entries.append(t.render("knowledge_entry", **values))
     return t.render("knowledge", entries="\n".join(entries))
 
 

@@ -44,7 +44,7 @@ from shapely.geometry import Point
 
 from parkmind.errors import PlanFormatError
 from parkmind.geometry import signed_clearance
-from parkmind.plan.schema import anchor_problems, parse_plan
+from parkmind.plan.schema import MAX_SEGMENTS, anchor_problems, parse_plan
 from parkmind.plan.types import ManeuverPlan
 from parkmind.scene.scene import Scene
 
@@ -241,7 +241,7 @@ def check_reply(content: str | None, scene: Scene, *, refusal: str | None = None
                                                   f"with {quote(stripped)}. {ANSWER_HINT}")
     units = units_problems(data, scene)
     try:
-        plan = parse_plan(data, scene)
+        plan = parse_plan(data, scene, max_segments=MAX_SEGMENTS)
     except PlanFormatError as exc:
         if units:
             return ReplyCheck("units_error", error="reply: " + "; ".join(units) + f"; further: {exc}")

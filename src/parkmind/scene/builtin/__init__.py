@@ -26,6 +26,7 @@ from parkmind.scene.builtin.dead_end import make_dead_end
 from parkmind.scene.builtin.garage import make_garage
 from parkmind.scene.builtin.l_corridor import make_l_corridor
 from parkmind.scene.builtin.parallel import make_parallel
+from parkmind.scene.builtin.training import PREFIX, training_instances, training_names
 from parkmind.scene.scene import Scene
 
 FAMILIES: dict[str, Callable[..., Scene]] = {
@@ -110,18 +111,30 @@ def builtin_names() -> list[str]:
 
 
 def family_of(name: str) -> str:
-    """Family of a built-in scene name; raises :class:`UnknownPresetError` for unknown names."""
-    try:
-        return INSTANCES[name][0]
-    except KeyError:
-        raise UnknownPresetError("built-in scene", name, builtin_names()) from None
+    """Family of a built-in (or training) scene name; raises :class:`UnknownPresetError` for
+    unknown names."""
+    return _instance(name)[0]
+
+
+def _instance(name: str) -> tuple[str, Mapping[str, float]]:
+    if name in INSTANCES:
+        return INSTANCES[name]
+    if name.startswith(PREFIX):
+        training = training_instances()
+        if name in training:
+            return training[name]
+        known = training_names()
+        shown = known if len(known) <= 12 else known[:12] + [f"... ({len(known)} in all; `parkmind scenes list --suite train`)"]
+        raise UnknownPresetError("training scene", name, shown)
+    raise UnknownPresetError("built-in scene", name, builtin_names())
 
 
 @lru_cache(maxsize=None)
 def builtin_scene(name: str) -> Scene:
-    """The built-in scene ``name`` (cached; scenes are immutable)."""
-    family = family_of(name)
-    return FAMILIES[family](**dict(INSTANCES[name][1]), name=name)
+    """The built-in scene ``name`` (cached; scenes are immutable); ``train-*`` names are the
+    training suite of :mod:`.training`."""
+    family, params = _instance(name)
+    return FAMILIES[family](**dict(params), name=name)
 
 
 def builtin_suite() -> list[Scene]:
