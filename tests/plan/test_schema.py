@@ -87,7 +87,7 @@ def test_last_anchor_not_goal_is_an_error():
     "mutate, pattern",
     [
         (lambda d: d.update(segments=[]), r"segments: must contain at least one segment"),
-        (lambda d: d.update(segments=d["segments"] * 5), rf"has 10 segments; at most MAX_SEGMENTS = {MAX_SEGMENTS}"),
+        (lambda d: d.update(segments=d["segments"] * 7), r"has 14 segments; at most MAX_SEGMENTS_EXTENDED = 12"),
         (lambda d: d["segments"][0].update(mode="backward"), r"segments\[0\]\.mode: must be 'forward' or 'reverse', got 'backward'"),
         (lambda d: d["segments"][1].update(anchor=[24, 3]), r"segments\[1\]\.anchor: must be \[x, y, theta\]"),
         (lambda d: d["segments"][0].update(anchor=[10, float("nan"), 0]), r"segments\[0\]\.anchor\[1\]: must be a finite number"),
@@ -170,3 +170,14 @@ def test_rationale_optional_and_schema_exported():
     assert plan.segments[0].rationale == ""
     schema = plan_json_schema()
     assert "segments" in schema["properties"]
+
+
+def test_llm_replies_keep_the_shorter_cap_plan_files_the_extended_one():
+    from parkmind.plan.schema import MAX_SEGMENTS_EXTENDED
+
+    data = good_plan()
+    data["segments"] = data["segments"] * 5  # 10 segments
+    assert MAX_SEGMENTS < 10 <= MAX_SEGMENTS_EXTENDED
+    assert len(parse_plan(data, make_scene())) == 10
+    with pytest.raises(PlanFormatError, match=rf"has 10 segments; at most MAX_SEGMENTS = {MAX_SEGMENTS}"):
+        parse_plan(data, make_scene(), max_segments=MAX_SEGMENTS)

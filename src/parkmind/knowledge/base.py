@@ -82,6 +82,8 @@ class KnowledgeEntry:
             object.__setattr__(self, name, tuple(values))
         if not isinstance(self.scene_description, str):
             raise KnowledgeFormatError(f"entry {self.id}: 'scene_description' must be a string")
+        if isinstance(self.when, (str, Predicate)) or not all(isinstance(p, Predicate) for p in self.when):
+            raise KnowledgeFormatError(f"entry {self.id}: 'when' must be a list of Predicate objects, got {self.when!r}")
         object.__setattr__(self, "when", tuple(self.when))
 
     def content(self) -> dict:

@@ -12,7 +12,8 @@ from parkmind.decision.evidence import describe_evidence
 from parkmind.decision.llm import PLACEHOLDER_API_KEY, OpenAIDecider
 from parkmind.decision.online import OnlineOptions, run_online
 from parkmind.errors import ConfigError
-from parkmind.knowledge.base import KnowledgeEntry
+from parkmind.knowledge.base import KnowledgeBase, KnowledgeEntry
+from parkmind.knowledge.predicates import Predicate
 from parkmind.plan.schema import parse_plan
 
 CTX = DecisionContext(attempt=0, max_attempts=3)
@@ -39,9 +40,11 @@ def test_good_plan(server, make_decider, scene, sx):
 
 def test_prompt_carries_task_geometry_vehicle_and_knowledge(server, make_decider, scene, sx):
     server.push(sx.plan(sx.GOOD))
-    entry = KnowledgeEntry("kb-1", "lanes with a kerb block", allowed=("stay in the upper half",),
-                           forbidden=("cutting the corner of obstacle 0",))
-    make_decider().propose(scene, DecisionContext(attempt=0, max_attempts=3, knowledge=(entry,)))
+    entry = KnowledgeEntry("kb-1", "lanes with a kerb block", (Predicate("heading_change", high=10.0),),
+                           allowed=("stay in the upper half",), forbidden=("cutting the corner of obstacle 0",))
+    retrieved = KnowledgeBase((entry,)).retrieve(scene)
+    assert [r.id for r in retrieved] == ["kb-1"]
+    make_decider().propose(scene, DecisionContext(attempt=0, max_attempts=3, knowledge=retrieved))
     text = server.user_text()
     for needle in ('"llm-test"', "drive along a lane past a kerb block", "attempt 1 of 3",
                    "obstacles[0]: [[12.000, 0.000], [16.000, 0.000], [16.000, 3.000], [12.000, 3.000]]",
@@ -50,7 +53,8 @@ def test_prompt_carries_task_geometry_vehicle_and_knowledge(server, make_decider
                    "4.500 m long and 1.850 m wide", "wheelbase 2.700 m", "0.900 m behind",
                    "Minimum turning radius of the reference point: 5.000 m", "0.4951 rad",
                    "Clearance radius rho = 1.00 m", "workspace boundary 2.10 m",
-                   "[kb-1] Applies to: lanes with a kerb block", "Allowed: stay in the upper half",
+                   "[kb-1] Applies to: lanes with a kerb block", "Matched: heading_change <= 10 deg (scene: 0 deg)",
+                   "Allowed: stay in the upper half",
                    "Forbidden: cutting the corner of obstacle 0", "No image is attached"):
         assert needle in text, needle
 

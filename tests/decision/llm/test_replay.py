@@ -111,7 +111,7 @@ def test_transcript_hashes_can_be_recomputed(server, make_decider, scene, sx, tm
     lines = [json.loads(s) for s in path.read_text(encoding="utf-8").splitlines()]
     assert [r["type"] for r in lines] == ["session", "call", "call"]
     session = lines[0]
-    assert session["settings"]["model"] == sx.MODEL and session["templates"]["decision"]["id"] == "decision.v1"
+    assert session["settings"]["model"] == sx.MODEL and session["templates"]["decision"]["id"] == "decision.v2"
     assert set(session["versions"]) == {"parkmind", "openai"}
     for record in lines[1:]:
         assert record_request_hash(record) == record["request_hash"]
