@@ -66,7 +66,8 @@ class OpenAIReviser(KnowledgeReviser):
     name = "openai"
     deterministic = False
 
-    def __init__(self, base_url: str, model: str, *, api_key: str | None = None, timeout: float = DEFAULT_TIMEOUT,
+    def __init__(self, base_url: str | None = None, model: str | None = None, *, api_key: str | None = None,
+                 timeout: float = DEFAULT_TIMEOUT,
                  max_retries: int = 2, temperature: float | None = DEFAULT_TEMPERATURE, template: str = TEMPLATE,
                  retry: RetryPolicy | None = None):
         if not isinstance(base_url, str) or not base_url.startswith(("http://", "https://")):
