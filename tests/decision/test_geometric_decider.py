@@ -239,3 +239,48 @@ def test_a_miss_after_a_drifted_start_revises_the_approach_not_the_failed_segmen
         assert not uses
     else:
         assert staged and not drifted
+
+
+def _gears(plan) -> str:
+    return "".join("F" if s.mode == "forward" else "R" for s in plan.segments)
+
+
+def test_mode_sequence_tags_are_tried_first_or_never(decider):
+    scene = builtin_scene("bay-reverse-01")
+    free = decider.propose(scene, _ctx()).plan
+    assert _gears(free) == "FR"
+    first = decider.propose(scene, _ctx(knowledge=(KnowledgeEntry("k", allowed=("modes:frf",)),)))
+    assert _gears(first.plan) == "FRF" and any("for the sequence FRF: found" in n for n in first.notes)
+    never = decider.propose(scene, _ctx(knowledge=(KnowledgeEntry("k", forbidden=("modes:fr",)),)))
+    assert never.plan is not None and _gears(never.plan) != "FR"
+
+
+def test_staging_box_tags_place_or_exclude_the_last_staging_pose(decider):
+    scene = builtin_scene("bay-reverse-01")
+    goal = scene.goal
+    stage = decider.propose(scene, _ctx()).plan.segments[-2].anchor
+    # the default staging pose in the goal's frame (x along the goal heading, y to its left)
+    dx, dy = stage.x - goal.x, stage.y - goal.y
+    xg = dx * math.cos(goal.theta) + dy * math.sin(goal.theta)
+    yg = -dx * math.sin(goal.theta) + dy * math.cos(goal.theta)
+    box = f"{xg - 0.5:.2f},{xg + 0.5:.2f},{yg - 0.5:.2f},{yg + 0.5:.2f}"
+    kept = decider.propose(scene, _ctx(knowledge=(KnowledgeEntry("k", allowed=(f"stage_box:{box}",)),))).plan
+    assert kept.segments[-2].anchor == stage
+    moved = decider.propose(scene, _ctx(knowledge=(KnowledgeEntry("k", forbidden=(f"stage_box:{box}",)),))).plan
+    last = moved.segments[-2].anchor
+    dx, dy = last.x - goal.x, last.y - goal.y
+    xg2 = dx * math.cos(goal.theta) + dy * math.sin(goal.theta)
+    yg2 = -dx * math.sin(goal.theta) + dy * math.cos(goal.theta)
+    assert not (abs(xg2 - xg) <= 0.5 and abs(yg2 - yg) <= 0.5)
+
+
+def test_segment_cap_and_search_effort_tags_rebuild_the_scene_model():
+    decider = GeometricDecider()
+    scene = builtin_scene("bay-reverse-01")
+    k = KnowledgeEntry("k", allowed=("plan up to 12 segments (segment_cap:12, turn_search:2)",))
+    prop = decider.propose(scene, _ctx(knowledge=(k,)))
+    assert prop.plan is not None and any("max_segments=12" in n for n in prop.notes)
+    overridden = decider.model(scene, {"max_segments": 12, "maneuver_budget": 600, "maneuver_extend": 1600,
+                                       "maneuver_goal_extend": 6000, "maneuver_escalate_always": True})
+    assert overridden.options.max_segments == 12 and overridden is not decider.model(scene)
+    assert decider.model(scene).options == decider.options
