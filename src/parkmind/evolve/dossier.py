@@ -30,6 +30,7 @@ folder; the outcome of every rejected candidate is appended as an item of kind `
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from parkmind.knowledge.features import SceneFeatures
 
@@ -40,6 +41,12 @@ def _letters(plan: dict | None) -> str:
     if not plan:
         return ""
     return "".join("f" if s.get("mode") == "forward" else "r" for s in plan.get("segments", []))
+
+
+def _cap(notes: str, default: int | None) -> int | None:
+    """The segment cap of an attempt: raised by knowledge (``max_segments=N`` in its notes) or the default."""
+    match = re.search(r"max_segments=(\d+)", notes)
+    return int(match.group(1)) if match else default
 
 
 def patterns(record: dict, max_segments: int | None = None) -> tuple[str, ...]:
@@ -60,9 +67,10 @@ def patterns(record: dict, max_segments: int | None = None) -> tuple[str, ...]:
         if "do not keep the" in notes:
             out.add("relaxed_guess")
         seq = _letters(a.get("plan"))
+        cap = _cap(notes, max_segments)
         if seq:
             out.add(f"sequence:{seq}")
-            if max_segments is not None and len(seq) >= max_segments:
+            if cap is not None and len(seq) >= cap:
                 out.add("cap_reached")
         ev = a.get("evidence") or {}
         if ev.get("stage") == "solve":

@@ -213,7 +213,8 @@ class _Loop:
         failed_under = {s: self._signature(current, s) for s in failed}
         self.state.solved = len(solved)
         self.state.phase = "verify"
-        used = 0
+        used = 0  # candidates of the offline budget spent
+        asked = 0  # revisions asked for (the log's candidate numbers); a reviser with nothing to propose costs no budget
         related_by_kind: dict[str, list[DossierItem]] = {}
         for item in failure_items.values():
             related_by_kind.setdefault(item.features["goal_kind"], []).append(item)
@@ -230,15 +231,19 @@ class _Loop:
                 failure_items[trigger] = self._dossier(rec)
                 failed_under[trigger] = self._signature(current, trigger)
             earlier: list[dict] = []
-            for _ in range(self.config.per_trigger):
-                if used >= self.config.candidates:
-                    break
-                index = used
-                used += 1
-                self.state.candidates = used
+            tried = 0
+            while tried < self.config.per_trigger and used < self.config.candidates:
+                index = asked
+                asked += 1
                 item = failure_items[trigger]
                 related = tuple(i for i in related_by_kind.get(item.features["goal_kind"], []) if i.scene_id != trigger)
                 revision = self._revision(index, trigger, item, current, tuple(earlier), related)
+                if revision.delta is None and revision.exhausted:
+                    self._report(f"{trigger}: the reviser has nothing (more) to propose")
+                    break
+                tried += 1
+                used += 1
+                self.state.candidates = used
                 outcome = self._candidate(index, trigger, item, current, revision, solved, generation)
                 earlier.append(outcome["earlier"])
                 if outcome["promoted"] is not None:
@@ -248,10 +253,8 @@ class _Loop:
                     self.state.promotions += 1
                     self.state.solved = len(solved)
                     break
-                if outcome["dossier"] is not None:
-                    failure_items[trigger] = outcome["dossier"]
-                if revision.exhausted:
-                    break
+                if outcome["dossier"] is not None and outcome["dossier"].scene_id == trigger:
+                    failure_items[trigger] = outcome["dossier"]  # the trigger's newest failure
         self.state.phase = "done"
         self._report(f"done: {len(current)} entries, {self.state.promotions} promotion(s)")
         fixed = tuple(s for s in initial_failed if s in solved)
