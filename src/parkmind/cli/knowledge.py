@@ -12,10 +12,6 @@ from typing import Optional
 
 import typer
 
-from parkmind.knowledge.delta import diff_bases
-from parkmind.knowledge.retrieval import match
-from parkmind.knowledge.store import knowledge_to_dict, resolve_knowledge
-
 kb_app = typer.Typer(help="Inspect parking-decision knowledge bases (show, diff, match).", no_args_is_help=True,
                      context_settings={"help_option_names": ["-h", "--help"]})
 KB_HELP = "Knowledge base: a JSON file, `shipped` (default) or `empty`."
@@ -42,6 +38,8 @@ def show_command(
     as_json: bool = typer.Option(False, "--json", help="Print the base as JSON."),
 ) -> None:
     """Every entry of a knowledge base: where it applies, what it allows and forbids, provenance."""
+    from parkmind.knowledge.store import knowledge_to_dict, resolve_knowledge
+
     knowledge = resolve_knowledge(kb)
     if as_json:
         typer.echo(json.dumps(knowledge_to_dict(knowledge), indent=1))
@@ -60,6 +58,9 @@ def diff_command(
     as_json: bool = typer.Option(False, "--json", help="Print the difference as JSON."),
 ) -> None:
     """Entries added, removed and changed from A to B (exit 0 equal, 1 different)."""
+    from parkmind.knowledge.delta import diff_bases
+    from parkmind.knowledge.store import resolve_knowledge
+
     a, b = resolve_knowledge(old), resolve_knowledge(new)
     d = diff_bases(a, b)
     if as_json:
@@ -90,6 +91,8 @@ def match_command(
 ) -> None:
     """Which entries apply to SCENE and why: every entry scored, the ones a decider receives marked."""
     from parkmind.io import load_scene
+    from parkmind.knowledge.retrieval import match
+    from parkmind.knowledge.store import resolve_knowledge
 
     sc = load_scene(scene)
     knowledge = resolve_knowledge(kb)

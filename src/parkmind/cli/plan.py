@@ -16,7 +16,6 @@ from parkmind.cli.simulate import gif_path
 from parkmind.decision.online import OnlineOptions, run_online
 from parkmind.decision.registry import make_decider
 from parkmind.io import load_scene, write_result_json
-from parkmind.knowledge.store import resolve_knowledge
 from parkmind.ocp.grounding import GroundingParams
 from parkmind.ocp.sequential import PlanOptions
 
@@ -53,6 +52,8 @@ def plan_command(
     sc = load_scene(scene)
     if planner != "se-llm-ocp":
         _plan_baseline(sc, planner, budget, out=out, png=png, simulate=simulate, gif=gif)
+    from parkmind.knowledge.store import resolve_knowledge
+
     knowledge = resolve_knowledge(kb)
     dec = make_decider(decider, base_url=base_url, model=model, image=image, record=record, transcript=transcript)
     options = OnlineOptions(max_attempts=attempts, feedback=feedback, time_budget=budget,

@@ -17,7 +17,6 @@ import typer
 
 from parkmind.geometry import clearance_radius, signed_clearance
 from parkmind.io import load_scene, scene_to_dict, write_scene_json
-from parkmind.knowledge.features import FEATURES, scene_features
 from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
 from parkmind.scene.certify import GENEROUS_BUDGET
 from parkmind.scene.pose import Pose
@@ -69,6 +68,8 @@ def pose_summary(scene: Scene, pose: Pose, *, rho_cap: float = RHO_CAP) -> dict:
 
 def scene_summary(scene: Scene, *, rho_cap: float = RHO_CAP) -> dict:
     """The numbers ``scenes show`` prints, as a JSON-ready dict (lengths in metres)."""
+    from parkmind.knowledge.features import scene_features
+
     x0, y0, x1, y1 = scene.workspace.bounds
     veh = scene.vehicle
     return {
@@ -141,6 +142,8 @@ def summary_lines(summary: dict) -> list[str]:
             ("  clearance", f"{value} m (nearest: {nearest})"),
             ("  rho", f"{p['rho_m']:.3f} m (cap {summary['rho_cap_m']:g} m)"),
         ]
+    from parkmind.knowledge.features import FEATURES
+
     rows.append(("features", "(from the geometry; knowledge retrieval matches these, docs/knowledge.md)"))
     for name, value in summary.get("features", {}).items():
         unit = FEATURES[name].unit
