@@ -62,9 +62,9 @@ def test_ablations_option_reaches_the_config(tmp_path, monkeypatch):
     assert seen[1].ablations == ()
     res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--ablations", "no-llm", "--out", str(tmp_path / "b")])
     assert res.exit_code == 2 and "unknown ablation(s) no-llm; choose from no-knowledge, no-feedback" in res.output
-    res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--ablations", "no-knowledge", "--out",
-                              str(tmp_path / "b")])
-    assert res.exit_code == 2 and "needs --kb" in res.output
+    res = runner.invoke(app, ["bench", "--planners", "se-llm-ocp", "--ablations", "no-knowledge", "--kb", "empty",
+                              "--out", str(tmp_path / "b")])
+    assert res.exit_code == 2 and "needs a non-empty knowledge base" in res.output
     assert len(seen) == 2
 
 

@@ -140,12 +140,12 @@ def test_ablation_config_errors(tmp_path):
         _config(planners=("se-llm-ocp",), ablations=("no-feedback", "nope")).check()
     with pytest.raises(ConfigError, match="apply to se-llm-ocp only"):
         _config(planners=("hybrid-astar",), ablations=("no-feedback",)).check()
-    with pytest.raises(ConfigError, match="no-knowledge needs --kb"):
-        _config(planners=("se-llm-ocp",), ablations=("no-knowledge",)).check()
+    with pytest.raises(ConfigError, match="no-knowledge needs a non-empty knowledge base"):
+        _config(planners=("se-llm-ocp",), ablations=("no-knowledge",), kb="empty").check()
     _config(planners=("se-llm-ocp",), ablations=("no-feedback", "no-soft-constraints")).check()
     empty = tmp_path / "kb.json"
     empty.write_text('{"entries": []}')  # an empty base: the variant would equal the full method
-    with pytest.raises(ConfigError, match="no-knowledge needs --kb"):
+    with pytest.raises(ConfigError, match="no-knowledge needs a non-empty knowledge base"):
         run_bench(_config(planners=("se-llm-ocp",), ablations=("no-knowledge",), kb=str(empty)), tmp_path / "b",
                   executor=InlineExecutor(), report=False)
     assert not (tmp_path / "b").exists()  # refused before anything was written
