@@ -139,7 +139,8 @@ def test_transcripts_of_variants_do_not_overwrite_the_full_method():
 @pytest.fixture
 def kb_file(tmp_path):
     kb = tmp_path / "kb.json"
-    kb.write_text(json.dumps({"entries": [{"id": "k1", "scene_description": "bays", "applies_to": ["bay"],
+    kb.write_text(json.dumps({"entries": [{"id": "k1", "scene_description": "bays",
+                                           "when": [{"feature": "goal_kind", "in": ["perpendicular_bay"]}],
                                            "allowed": ["final_mode:reverse"]}]}))
     from parkmind.knowledge.store import load_knowledge
 
