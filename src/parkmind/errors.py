@@ -2,10 +2,24 @@
 
 Every exception subclasses :class:`ParkmindError` and a matching built-in, so callers can catch
 either. Messages say what is wrong, where (file, field, index) and, where it helps, what to do.
-The CLI turns any :class:`ParkmindError` into one readable line and exit code 2.
+The CLI turns any :class:`ParkmindError` into one readable line and exit code 2, the web server
+into the same line in a 4xx answer (:func:`error_text` makes the line).
 """
 
 from __future__ import annotations
+
+
+def error_text(exc: BaseException) -> str:
+    """The one-line message shown for ``exc``: newlines folded into '; ', an OSError as
+    ``<file>: <reason>``."""
+    if isinstance(exc, OSError) and exc.strerror:
+        target = exc.filename if exc.filename is not None else ""
+        text = f"{target}: {exc.strerror}" if target else exc.strerror
+        if exc.filename2 is not None:
+            text += f" (-> {exc.filename2})"
+    else:
+        text = str(exc).strip() or type(exc).__name__
+    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
 
 
 class ParkmindError(Exception):

@@ -17,22 +17,14 @@ from typer.core import TyperGroup
 
 from parkmind import __version__
 from parkmind.cli.scenes import scenes_app
-from parkmind.errors import ParkmindError
+from parkmind.errors import ParkmindError, error_text
 
 EXIT_USER_ERROR = 2  # exit code for bad input, unreadable/unwritable files and usage errors
 
 
 def error_line(exc: BaseException) -> str:
-    """The one-line message shown for ``exc`` (newlines folded into '; '; an OSError as
-    ``<file>: <reason>``)."""
-    if isinstance(exc, OSError) and exc.strerror:
-        target = exc.filename if exc.filename is not None else ""
-        text = f"{target}: {exc.strerror}" if target else exc.strerror
-        if exc.filename2 is not None:
-            text += f" (-> {exc.filename2})"
-    else:
-        text = str(exc).strip() or type(exc).__name__
-    return "error: " + "; ".join(part.strip() for part in text.splitlines() if part.strip())
+    """The one-line message shown for ``exc`` (:func:`parkmind.errors.error_text`, after ``error: ``)."""
+    return "error: " + error_text(exc)
 
 
 class ParkmindGroup(TyperGroup):

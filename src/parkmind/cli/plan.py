@@ -13,11 +13,6 @@ from typing import Optional
 import typer
 
 from parkmind.cli.simulate import gif_path
-from parkmind.decision.online import OnlineOptions, run_online
-from parkmind.decision.registry import make_decider
-from parkmind.io import load_scene, write_result_json
-from parkmind.ocp.grounding import GroundingParams
-from parkmind.ocp.sequential import PlanOptions
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
@@ -46,87 +41,50 @@ def plan_command(
 ) -> None:
     """Plan SCENE end to end with a decider and the OCP layer (exit 0 validated, 1 not)."""
     from parkmind.errors import ConfigError
+    from parkmind.io import load_scene, write_result_json
+    from parkmind.knowledge import EMPTY
+    from parkmind.planning.request import PlanRequest, plan_scene
 
     if gif is not None and not simulate:
         raise ConfigError("--gif animates the closed-loop run; add --simulate")
     sc = load_scene(scene)
-    if planner != "se-llm-ocp":
-        _plan_baseline(sc, planner, budget, out=out, png=png, simulate=simulate, gif=gif)
-    from parkmind.knowledge.store import resolve_knowledge
+    knowledge = EMPTY
+    if planner == "se-llm-ocp":
+        from parkmind.knowledge.store import resolve_knowledge
 
-    knowledge = resolve_knowledge(kb)
-    dec = make_decider(decider, base_url=base_url, model=model, image=image, record=record, transcript=transcript)
-    options = OnlineOptions(max_attempts=attempts, feedback=feedback, time_budget=budget,
-                            plan=PlanOptions(grounding=GroundingParams(soft_constraints=soft_constraints)))
-    result = run_online(sc, dec, options, knowledge)
-    for a in result.attempts:
-        res = a.result
-        what = res.message if res is not None else a.proposal.error
-        typer.echo(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}")
-    typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {dec.name} in "
-               f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
-    data = result.to_dict(sc)
-    sim = None
+        knowledge = resolve_knowledge(kb)
+    request = PlanRequest(planner=planner, budget=budget, decider=decider, base_url=base_url, model=model, image=image,
+                          attempts=attempts, feedback=feedback, soft_constraints=soft_constraints, simulate=simulate,
+                          record=record, transcript=transcript)
+    outcome = plan_scene(sc, request, knowledge)
+    if outcome.online is not None:
+        result = outcome.online
+        for a in result.attempts:
+            res = a.result
+            what = res.message if res is not None else a.proposal.error
+            typer.echo(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}")
+        typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {result.decider.get('name')} in "
+                   f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
+    else:
+        result = outcome.baseline
+        typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with {planner}: {result.message} "
+                   f"({result.timing.get('total', 0.0):.2f} s)")
     if simulate:
-        sim = _simulate_final(sc, result, data)
+        from parkmind.cli.simulate import summary_lines
+
+        lines = (["closed loop: nothing to execute (no trajectory)"] if outcome.simulation is None
+                 else summary_lines(sc, outcome.simulation))
+        for line in lines:
+            typer.echo(line)
     if out is not None:
-        typer.echo(f"wrote {write_result_json(data, out)}")
-    if png is not None and result.final is not None and result.final.trajectory is not None:
+        typer.echo(f"wrote {write_result_json(outcome.data, out)}")
+    if png is not None and outcome.trajectory is not None:
         from parkmind.viz import render_trajectory
 
-        render_trajectory(sc, result.final.trajectory, anchors=[g.anchor for g in result.final.grounded], path=png)
+        render_trajectory(sc, outcome.trajectory, anchors=[g.anchor for g in outcome.grounded], path=png)
         typer.echo(f"wrote {png}")
-    if sim is not None and gif is not None:
+    if outcome.simulation is not None and gif is not None:
         from parkmind.cli.simulate import draw
 
-        draw(sc, result.final.trajectory, sim, gif=gif)
-    ok = result.success and (not simulate or (sim is not None and sim.success))
-    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
-
-
-def _plan_baseline(sc, name: str, budget: float, *, out, png, simulate: bool, gif) -> None:
-    """A baseline planner behind the common interface (same JSON, same validator and controller)."""
-    from parkmind.cli.simulate import draw, execute, simulation_record
-    from parkmind.control import ControllerParams, Disturbances
-    from parkmind.planning.registry import make_planner
-
-    result = make_planner(name).plan(sc, budget=budget)
-    typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with {name}: {result.message} "
-               f"({result.timing.get('total', 0.0):.2f} s)")
-    data = result.to_dict(sc)
-    sim = None
-    if simulate:
-        if result.trajectory is None or len(result.trajectory) < 2:
-            typer.echo("closed loop: nothing to execute (no trajectory)")
-            data["simulation"] = None
-        else:
-            params, disturbances = ControllerParams(), Disturbances()
-            sim = execute(sc, result.trajectory, plan_validated=result.success, params=params, disturbances=disturbances)
-            data["simulation"] = simulation_record(sc, sim, params, disturbances)
-    if out is not None:
-        typer.echo(f"wrote {write_result_json(data, out)}")
-    if png is not None and result.trajectory is not None:
-        from parkmind.viz import render_trajectory
-
-        render_trajectory(sc, result.trajectory, anchors=[g.anchor for g in result.grounded], path=png)
-        typer.echo(f"wrote {png}")
-    if sim is not None and gif is not None:
-        draw(sc, result.trajectory, sim, gif=gif)
-    ok = result.success and (not simulate or (sim is not None and sim.success))
-    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
-
-
-def _simulate_final(sc, result, data: dict):
-    """Closed-loop run of ``result.final.trajectory`` (if any): prints the summary and adds
-    ``data["simulation"]``; returns the SimulationResult or None (nothing to execute)."""
-    from parkmind.cli.simulate import execute, simulation_record
-    from parkmind.control import ControllerParams, Disturbances
-
-    if result.final is None or result.final.trajectory is None or len(result.final.trajectory) < 2:
-        typer.echo("closed loop: nothing to execute (no trajectory)")
-        data["simulation"] = None
-        return None
-    params, disturbances = ControllerParams(), Disturbances()
-    sim = execute(sc, result.final.trajectory, plan_validated=result.success, params=params, disturbances=disturbances)
-    data["simulation"] = simulation_record(sc, sim, params, disturbances)
-    return sim
+        draw(sc, outcome.trajectory, outcome.simulation, gif=gif)
+    raise typer.Exit(EXIT_OK if outcome.success else EXIT_FAILED)

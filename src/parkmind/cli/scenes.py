@@ -8,21 +8,18 @@ frame); clearances and the clearance radius rho (eq. 3) are frame independent.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
 import typer
 
-from parkmind.geometry import clearance_radius, signed_clearance
+from parkmind.geometry.summary import RHO_CAP, pose_summary  # noqa: F401 - re-exported
+from parkmind.geometry.summary import scene_summary as geometric_summary
 from parkmind.io import load_scene, scene_to_dict, write_scene_json
 from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
 from parkmind.scene.certify import GENEROUS_BUDGET
-from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 
-RHO_CAP = 1.0  # [m] default cap rho_cap of the clearance radius (eq. 3)
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 scenes_app = typer.Typer(
@@ -38,68 +35,19 @@ def format_params(params) -> str:
     return ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items())
 
 
-def _finite_or_none(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
-
-
 def fmt(value: float, digits: int) -> str:
     """Fixed-point text without a negative zero ("-0.000")."""
     text = f"{value:.{digits}f}"
     return f"{0.0:.{digits}f}" if float(text) == 0.0 else text
 
 
-def pose_summary(scene: Scene, pose: Pose, *, rho_cap: float = RHO_CAP) -> dict:
-    """World pose, signed clearance (value, what is nearest, witness point) and rho of a
-    local-frame pose. ``clearance_index`` is the obstacle index, or the workspace edge index
-    for kind 'boundary'; a non-finite clearance (vehicle fits nowhere) is written as null."""
-    world = scene.to_world(pose)
-    clr = signed_clearance(scene, pose)
-    witness = np.asarray(clr.point_on_environment, dtype=float)
-    return {
-        "world": [world.x, world.y, world.theta],
-        "theta_deg": math.degrees(world.theta),
-        "clearance_m": _finite_or_none(clr.value),
-        "clearance_kind": clr.kind,
-        "clearance_index": None if clr.index is None else int(clr.index),
-        "clearance_point_world": scene.world_xy(witness).tolist() if np.all(np.isfinite(witness)) else None,
-        "rho_m": float(clearance_radius(scene, pose, rho_cap=rho_cap)),
-    }
-
-
 def scene_summary(scene: Scene, *, rho_cap: float = RHO_CAP) -> dict:
-    """The numbers ``scenes show`` prints, as a JSON-ready dict (lengths in metres)."""
+    """The numbers ``scenes show`` prints, as a JSON-ready dict (lengths in metres): the geometry
+    (:func:`parkmind.geometry.summary.scene_summary`) and the scene features knowledge retrieval
+    matches."""
     from parkmind.knowledge.features import scene_features
 
-    x0, y0, x1, y1 = scene.workspace.bounds
-    veh = scene.vehicle
-    return {
-        "name": scene.name,
-        "family": scene.family,
-        "description": scene.description,
-        "source": scene.source,
-        "params": dict(scene.params),
-        "vehicle": {
-            "name": veh.name,
-            "kinematics": veh.kinematics,
-            "length_m": veh.length,
-            "width_m": veh.width,
-            "wheelbase_m": veh.wheelbase,
-            "min_turning_radius_m": veh.min_turning_radius,
-        },
-        "workspace": {
-            "width_m": x1 - x0,
-            "height_m": y1 - y0,
-            "area_m2": scene.workspace.area,
-            "free_area_m2": scene.free_space.area,
-            "vertices": len(scene.workspace.exterior.coords) - 1,
-        },
-        "obstacle_count": len(scene.obstacles),
-        "origin": list(scene.origin),
-        "rho_cap_m": rho_cap,
-        "start": pose_summary(scene, scene.start, rho_cap=rho_cap),
-        "goal": pose_summary(scene, scene.goal, rho_cap=rho_cap),
-        "features": scene_features(scene).to_dict(),
-    }
+    return {**geometric_summary(scene, rho_cap=rho_cap), "features": scene_features(scene).to_dict()}
 
 
 def summary_lines(summary: dict) -> list[str]:

@@ -65,15 +65,6 @@ def reference_from_result(data: dict, scene: Scene, *, source: str | None = None
     return reference, success
 
 
-def simulation_record(scene: Scene, sim, params, disturbances) -> dict:
-    """JSON of one run (world frame): ``SimulationResult.to_dict`` plus the controller settings
-    and the disturbances it ran with."""
-    d = sim.to_dict(scene.origin)
-    d["controller"] = params.to_dict()
-    d["disturbances"] = disturbances.to_dict()
-    return d
-
-
 def summary_lines(scene: Scene, sim) -> list[str]:
     """A short human summary of a run: status, final errors, tracking errors, collision, verdict."""
     from parkmind.control import GOAL_HEADING_TOL_DEG, GOAL_POSITION_TOL
@@ -143,6 +134,7 @@ def simulate_command(
 ) -> None:
     """Execute RESULT's trajectory on SCENE in closed loop (exit 0 success, 1 not, 2 bad input)."""
     from parkmind.control import ControllerParams, Disturbances
+    from parkmind.control.record import simulation_record
 
     sc = load_scene(scene)
     data = read_result_json(result)

@@ -11,6 +11,14 @@ are what every decision step receives and what the result records (``knowledge_r
 
 Nothing raises out of :func:`run_online` for bad decider output: a proposal without a plan, a
 decider that raises, or a solver back-end error each become a failed attempt.
+
+Progress (optional): ``run_online(..., progress=callback)`` calls ``callback(event)`` with a
+JSON-ready dict (world frame) as the run goes: ``{"event": "attempt_started", "attempt",
+"max_attempts"}``, ``{"event": "proposal", "attempt", "plan" (segments with their rationales, or
+None), "error", "notes", "decide_time"}``, ``{"event": "segment_solved", "attempt", "segment",
+"segments", "success", "status", "iterations", "solve_time", "summary", "trajectory"}`` and
+``{"event": "attempt_finished", "attempt", "success", "status", "message", "feedback"}``. The
+web server streams them; the loop itself does not depend on them.
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ from __future__ import annotations
 import time
 import traceback
 from dataclasses import dataclass, field
+from typing import Callable
 
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.evidence import describe_evidence, evidence_from_proposal, evidence_from_result
@@ -133,9 +142,18 @@ def _safe_feedback(decider: Decider, scene: Scene, ev: FailureEvidence, ctx: Dec
         return Feedback(text=describe_evidence(ev) + f"\n(feedback step raised {type(exc).__name__}: {exc})", evidence=ev)
 
 
+def _segment_event(scene: Scene, attempt: int, count: int, res) -> dict:
+    return {"event": "segment_solved", "attempt": attempt, "segment": res.segment, "segments": count,
+            "success": res.success, "status": res.status, "iterations": res.iterations,
+            "solve_time": res.solve_time, "summary": res.diagnostics.summary,
+            "trajectory": res.trajectory.to_dict(scene.origin)}
+
+
 def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOptions(),
-               knowledge: KnowledgeBase = EMPTY) -> OnlineResult:
-    """Plan ``scene`` with ``decider`` in at most ``options.max_attempts`` attempts."""
+               knowledge: KnowledgeBase = EMPTY, *, progress: Callable[[dict], None] | None = None) -> OnlineResult:
+    """Plan ``scene`` with ``decider`` in at most ``options.max_attempts`` attempts; ``progress``
+    receives the events of the module docstring."""
+    emit = progress if progress is not None else (lambda event: None)
     t_start = time.perf_counter()
     entries = knowledge.retrieve(scene)
     history: list[tuple[dict | None, Feedback | None]] = []
@@ -148,15 +166,20 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
             break
         ctx = DecisionContext(attempt=k, max_attempts=options.max_attempts, knowledge=entries,
                               history=tuple(history), feedback_enabled=options.feedback)
+        emit({"event": "attempt_started", "attempt": k, "max_attempts": options.max_attempts})
         t0 = time.perf_counter()
         proposal, error = _safe_propose(decider, scene, ctx)
         t_decide = time.perf_counter() - t0
+        emit({"event": "proposal", "attempt": k, "error": proposal.error, "notes": list(proposal.notes),
+              "plan": None if proposal.plan is None else plan_to_dict(proposal.plan, scene), "decide_time": t_decide})
         result = None
         t_solve = 0.0
         if proposal.plan is not None:
             t1 = time.perf_counter()
+            count = len(proposal.plan.segments)
+            on_segment = None if progress is None else (lambda res: emit(_segment_event(scene, k, count, res)))
             try:
-                result = solve_plan(scene, proposal.plan, options.plan)
+                result = solve_plan(scene, proposal.plan, options.plan, on_segment=on_segment)
             except ParkmindError as exc:
                 error = traceback.format_exc()
                 proposal = Proposal(plan=proposal.plan, error=f"solver set-up failed: {exc}", raw=proposal.raw,
@@ -166,6 +189,8 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
         if result is not None and result.success:
             attempts.append(AttemptRecord(k, proposal, result, None, None,
                                           {"decide": t_decide, "solve": t_solve, "feedback": 0.0}, error))
+            emit({"event": "attempt_finished", "attempt": k, "success": True, "status": result.status,
+                  "message": result.message, "feedback": None})
             status = "validated"
             break
         evidence = (evidence_from_result(k, result, scene) if result is not None
@@ -176,6 +201,10 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
         t_fb = time.perf_counter() - t2
         attempts.append(AttemptRecord(k, proposal, result, evidence, feedback,
                                       {"decide": t_decide, "solve": t_solve, "feedback": t_fb}, error))
+        emit({"event": "attempt_finished", "attempt": k, "success": False,
+              "status": result.status if result is not None else "no_plan",
+              "message": result.message if result is not None else proposal.error,
+              "feedback": None if feedback is None else feedback.text})
         plan_dict = None if proposal.plan is None else plan_to_dict(proposal.plan, scene)
         history.append((plan_dict, feedback))
     total = time.perf_counter() - t_start

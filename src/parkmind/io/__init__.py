@@ -2,7 +2,7 @@
 ``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world frame)."""
 
 from parkmind.io.reader import SUFFIXES, load_scene, read_text
-from parkmind.io.results import read_result_json, result_plan_and_trajectory, write_result_json
+from parkmind.io.results import read_result_json, result_plan_and_trajectory, result_trajectory, write_result_json
 from parkmind.io.scene_json import (
     read_scene_json,
     scene_from_dict,
@@ -21,6 +21,7 @@ __all__ = [
     "read_result_json",
     "read_scene_json",
     "result_plan_and_trajectory",
+    "result_trajectory",
     "read_text",
     "read_tpcap_csv",
     "scene_from_dict",

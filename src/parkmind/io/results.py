@@ -64,6 +64,12 @@ def result_plan_and_trajectory(data: dict, scene: Scene, *, source: str | None =
     if "plan" not in data:
         raise SceneFormatError("missing", source=source, field="plan")
     plan = parse_plan(data["plan"], scene, source=source)
+    return plan, result_trajectory(data, scene, source=source)
+
+
+def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) -> Trajectory:
+    """The trajectory of a result dict in ``scene``'s local frame (results of planners without a
+    sparse plan, such as Hybrid A*, have ``"plan": null`` but a trajectory)."""
     traj = data.get("trajectory")
     if not isinstance(traj, dict):
         raise SceneFormatError("missing (the planner produced no trajectory)", source=source, field="trajectory")
@@ -73,7 +79,6 @@ def result_plan_and_trajectory(data: dict, scene: Scene, *, source: str | None =
     try:
         arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in STATE_FIELDS}
         arrays["segment"] = traj.get("segment")
-        trajectory = Trajectory.from_dict(arrays, origin=scene.origin)
+        return Trajectory.from_dict(arrays, origin=scene.origin)
     except (TypeError, ValueError) as exc:
         raise SceneFormatError(f"malformed arrays: {exc}", source=source, field="trajectory") from None
-    return plan, trajectory

@@ -81,10 +81,12 @@ _MESSAGES = {  # pydantic error type -> our wording
 
 
 # -- dict <-> Scene ------------------------------------------------------------------------------
-def scene_from_dict(data: Any, *, source: str | None = None) -> Scene:
+def scene_from_dict(data: Any, *, source: str | None = None, check: bool = True) -> Scene:
     """Validate a decoded scene JSON object and build the :class:`Scene` (local frame).
 
-    ``source`` (usually the file name) prefixes every error message.
+    ``source`` (usually the file name) prefixes every error message. ``check=False`` skips the
+    start/goal collision check (:meth:`Scene.check_task`), e.g. to show an edited scene whose goal
+    was dragged into an obstacle.
     """
     if not isinstance(data, dict):
         raise SceneFormatError(
@@ -107,6 +109,7 @@ def scene_from_dict(data: Any, *, source: str | None = None) -> Scene:
         params=dict(model.params),
         description=model.description,
         source=source,
+        check=check,
     )
 
 
@@ -144,8 +147,8 @@ def scene_to_dict(scene: Scene) -> dict:
 
 
 # -- text and files ----------------------------------------------------------------------------
-def scene_from_json(text: str, *, source: str | None = None) -> Scene:
-    """Parse scene JSON text (see the module docstring)."""
+def scene_from_json(text: str, *, source: str | None = None, check: bool = True) -> Scene:
+    """Parse scene JSON text (see the module docstring); ``check``: see :func:`scene_from_dict`."""
     if not text.strip():
         raise SceneFormatError('is empty; a scene JSON file holds one object {"name": ..., ...}', source=source)
     try:
@@ -158,7 +161,7 @@ def scene_from_json(text: str, *, source: str | None = None) -> Scene:
         raise SceneFormatError(
             f"duplicate key {exc.args[0]!r} in a JSON object; keep only one", source=source
         ) from None
-    return scene_from_dict(data, source=source)
+    return scene_from_dict(data, source=source, check=check)
 
 
 def scene_to_json(scene: Scene) -> str:

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from typing import Callable
 
 import numpy as np
 
@@ -146,8 +147,11 @@ def _off_anchor(res: SegmentResult, seg: GroundedSegment) -> bool:
 
 
 def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOptions = PlanOptions(),
-                   t_ground: float = 0.0) -> PlanResult:
-    """Steps 2-3 of :func:`solve_plan` for an already grounded plan (with backtracking)."""
+                   t_ground: float = 0.0, *, on_segment: Callable[[SegmentResult], None] | None = None) -> PlanResult:
+    """Steps 2-3 of :func:`solve_plan` for an already grounded plan (with backtracking).
+
+    ``on_segment`` (optional progress hook) is called with each segment's final result, in order,
+    as soon as it is known (after its backtracking and joint re-solves)."""
     t0 = time.perf_counter()
     grounded = list(grounded)
     starts = [initial_state(scene)]
@@ -199,6 +203,8 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
             joined.append(i - 1)
             res = joint(i, res)
         results.append(res)
+        if on_segment is not None:
+            on_segment(res)
         if not res.success:
             break
         starts.append(res.final_state)
@@ -224,8 +230,10 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
                       backtracked=bt, joined=tuple(joined))
 
 
-def solve_plan(scene: Scene, plan: ManeuverPlan, options: PlanOptions = PlanOptions()) -> PlanResult:
-    """Ground ``plan`` (Algorithm 1), solve the segment OCPs in sequence, validate and measure."""
+def solve_plan(scene: Scene, plan: ManeuverPlan, options: PlanOptions = PlanOptions(), *,
+               on_segment: Callable[[SegmentResult], None] | None = None) -> PlanResult:
+    """Ground ``plan`` (Algorithm 1), solve the segment OCPs in sequence, validate and measure;
+    ``on_segment``: see :func:`solve_grounded`."""
     t0 = time.perf_counter()
     grounded = ground_plan(plan, scene, options.grounding)
-    return solve_grounded(scene, plan, grounded, options, time.perf_counter() - t0)
+    return solve_grounded(scene, plan, grounded, options, time.perf_counter() - t0, on_segment=on_segment)
