@@ -99,3 +99,7 @@ app.add_typer(kb_app, name="kb")
 from parkmind.cli.evolve import evolve_command  # noqa: E402
 
 app.command("evolve")(evolve_command)
+
+from parkmind.cli.serve import serve_command  # noqa: E402
+
+app.command("serve")(serve_command)

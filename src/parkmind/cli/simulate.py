@@ -16,14 +16,12 @@ import math
 from pathlib import Path
 from typing import Optional, Tuple
 
-import numpy as np
 import typer
 
-from parkmind.errors import SceneFormatError
-from parkmind.io import load_scene, read_result_json, result_plan_and_trajectory, write_result_json
+from parkmind.io import load_scene, read_result_json, reference_from_result, write_result_json
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.trajectory import Trajectory
 
 EXIT_OK, EXIT_FAILED = 0, 1
 SIMULATION_FORMAT = "parkmind-simulation/1"
@@ -42,27 +40,6 @@ def gif_path(value: Optional[Path]) -> Optional[Path]:
     if value is not None and value.suffix.lower() != ".gif":
         raise typer.BadParameter(f"{value}: animations are written as GIF; use the suffix .gif")
     return value
-
-
-def reference_from_result(data: dict, scene: Scene, *, source: str | None = None) -> tuple[Trajectory | None, bool]:
-    """``(reference, plan_validated)`` of a result dict: its trajectory in ``scene``'s local frame
-    (None when the result says ``"trajectory": null``, i.e. planning produced nothing to execute)
-    and its ``success`` flag. Raises :class:`SceneFormatError` for anything malformed."""
-    success = data.get("success")
-    if not isinstance(success, bool):
-        raise SceneFormatError(f"must be true or false, got {success!r}", source=source, field="success")
-    if "trajectory" in data and data["trajectory"] is None:
-        return None, success
-    _, reference = result_plan_and_trajectory(data, scene, source=source)
-    bad = [name for name in STATE_FIELDS if not np.all(np.isfinite(getattr(reference, name)))]
-    if bad:
-        raise SceneFormatError(f"arrays {bad} contain null, NaN or infinite values", source=source, field="trajectory")
-    if len(reference) < 2:
-        raise SceneFormatError(f"needs at least 2 knots to execute, got {len(reference)}", source=source,
-                               field="trajectory")
-    if np.any(np.diff(reference.t) <= 0.0):
-        raise SceneFormatError("times 't' must increase strictly", source=source, field="trajectory")
-    return reference, success
 
 
 def summary_lines(scene: Scene, sim) -> list[str]:

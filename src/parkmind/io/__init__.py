@@ -2,7 +2,13 @@
 ``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world frame)."""
 
 from parkmind.io.reader import SUFFIXES, load_scene, read_text
-from parkmind.io.results import read_result_json, result_plan_and_trajectory, result_trajectory, write_result_json
+from parkmind.io.results import (
+    read_result_json,
+    reference_from_result,
+    result_plan_and_trajectory,
+    result_trajectory,
+    write_result_json,
+)
 from parkmind.io.scene_json import (
     read_scene_json,
     scene_from_dict,
@@ -20,6 +26,7 @@ __all__ = [
     "parse_tpcap",
     "read_result_json",
     "read_scene_json",
+    "reference_from_result",
     "result_plan_and_trajectory",
     "result_trajectory",
     "read_text",

@@ -82,3 +82,29 @@ def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) ->
         return Trajectory.from_dict(arrays, origin=scene.origin)
     except (TypeError, ValueError) as exc:
         raise SceneFormatError(f"malformed arrays: {exc}", source=source, field="trajectory") from None
+
+
+def reference_from_result(data: dict, scene: Scene, *, source: str | None = None) -> tuple[Trajectory | None, bool]:
+    """``(reference, plan_validated)`` of a result dict: its trajectory in ``scene``'s local frame
+    (None when the result says ``"trajectory": null``, i.e. planning produced nothing to execute)
+    and its ``success`` flag. Raises :class:`SceneFormatError` for anything malformed."""
+    success = data.get("success")
+    if not isinstance(success, bool):
+        raise SceneFormatError(f"must be true or false, got {success!r}", source=source, field="success")
+    if "trajectory" in data and data["trajectory"] is None:
+        return None, success
+    if "plan" not in data:
+        raise SceneFormatError("missing", source=source, field="plan")
+    if data["plan"] is None:  # a planner without a sparse plan (Hybrid A*, Direct OCP, ...)
+        reference = result_trajectory(data, scene, source=source)
+    else:
+        _, reference = result_plan_and_trajectory(data, scene, source=source)
+    bad = [name for name in STATE_FIELDS if not np.all(np.isfinite(getattr(reference, name)))]
+    if bad:
+        raise SceneFormatError(f"arrays {bad} contain null, NaN or infinite values", source=source, field="trajectory")
+    if len(reference) < 2:
+        raise SceneFormatError(f"needs at least 2 knots to execute, got {len(reference)}", source=source,
+                               field="trajectory")
+    if np.any(np.diff(reference.t) <= 0.0):
+        raise SceneFormatError("times 't' must increase strictly", source=source, field="trajectory")
+    return reference, success
