@@ -125,3 +125,24 @@ def test_evidence_says_where_a_later_segment_started():
     assert "where segment 0 ended" in describe_evidence(ev)
     bad = run_online(SCENE, Scripted([BAD]), OnlineOptions(max_attempts=1)).attempts[0].evidence
     assert bad.failed_segment == 0 and bad.start_pose is None and bad.start_offset is None
+
+
+def test_progress_events_follow_the_attempts():
+    events = []
+    res = run_online(SCENE, Scripted([None, BAD, GOOD]), progress=events.append)
+    assert res.success and len(res.attempts) == 3
+    kinds = [e["event"] for e in events]
+    assert kinds == ["attempt_started", "proposal", "attempt_finished",
+                     "attempt_started", "proposal", "segment_solved", "attempt_finished",
+                     "attempt_started", "proposal", "segment_solved", "segment_solved", "attempt_finished"]
+    assert [e["attempt"] for e in events if e["event"] == "attempt_started"] == [0, 1, 2]
+    first, second, third = (e for e in events if e["event"] == "proposal")
+    assert first["plan"] is None and first["error"] == "reply was not JSON"
+    assert [s["rationale"] for s in third["plan"]["segments"]] == [s.rationale for s in GOOD.segments]
+    failed = [e for e in events if e["event"] == "attempt_finished"][1]
+    assert failed["success"] is False and failed["status"] == "segment_failed" and failed["feedback"].startswith("DIAG: ")
+    solved = [e for e in events if e["event"] == "segment_solved"][1:]
+    assert [(e["segment"], e["segments"], e["success"]) for e in solved] == [(0, 2, True), (1, 2, True)]
+    assert solved[-1]["trajectory"]["x"] == res.final.segments[-1].trajectory.to_dict(SCENE.origin)["x"]
+    assert events[-1] == {"event": "attempt_finished", "attempt": 2, "success": True, "status": "validated",
+                          "message": res.final.message, "feedback": None}

@@ -189,3 +189,13 @@ def test_a_deeper_joint_re_solve_takes_in_earlier_segments(monkeypatch):
     assert res.success and chain.calls == [(1, 2), (0, 1, 2)] and res.joined == (1,)
     with pytest.raises(ValueError, match="joint_depth"):
         PlanOptions(joint_depth=-1)
+
+
+def test_on_segment_reports_each_final_segment_result_in_order():
+    seen = []
+    res = solve_plan(SCENE, GOOD, on_segment=seen.append)
+    assert [r.segment for r in seen] == [0, 1] and seen == list(res.segments)
+    bad = ManeuverPlan((PlanSegment(SCENE.goal, "forward", "drive straight in"),))
+    seen.clear()
+    failed = solve_plan(SCENE, bad, on_segment=seen.append)
+    assert not failed.success and seen == list(failed.segments) and not seen[-1].success

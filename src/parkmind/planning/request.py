@@ -123,11 +123,10 @@ class PlanOutcome:
 def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: KnowledgeBase = EMPTY, *,
                progress: Progress | None = None) -> PlanOutcome:
     """Plan ``scene`` as ``request`` says (see the module docstring). ``progress`` receives the
-    online loop's events (``se-llm-ocp``, :mod:`parkmind.decision.online`) and ``{"event":
-    "simulating"}`` / ``{"event": "simulated", "status", "success", "message"}`` around the
-    closed-loop run. Bad options raise :class:`~parkmind.errors.ConfigError`; planning failures
-    are statuses in the result."""
-    emit = progress if progress is not None else (lambda event: None)
+    online loop's events (``se-llm-ocp`` only, :mod:`parkmind.decision.online`). Bad options raise
+    :class:`~parkmind.errors.ConfigError`, a vehicle the controller cannot drive a
+    :class:`~parkmind.errors.ParkmindError` (as ``parkmind plan --simulate`` does); planning
+    failures are statuses in the result."""
     if request.planner != "se-llm-ocp":
         result = make_planner(request.planner).plan(scene, budget=request.budget)
         data = result.to_dict(scene)
@@ -144,11 +143,7 @@ def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: Kn
                               online=online)
     if not request.simulate:
         return outcome
-    emit({"event": "simulating"})
     sim = simulate_final(scene, outcome.trajectory, plan_validated=outcome.planned, data=outcome.data)
-    emit({"event": "simulated", "status": None if sim is None else sim.status,
-          "success": sim is not None and sim.success,
-          "message": "nothing to execute (no trajectory)" if sim is None else sim.message})
     return PlanOutcome(request, outcome.data, outcome.planned, outcome.trajectory, outcome.grounded, sim,
                        outcome.online, outcome.baseline)
 

@@ -244,14 +244,15 @@ def _check_request(options: Any, replay: str | None) -> PlanRequest:
     return request
 
 
-def _check_replay(runs: RunManager, run_id: str) -> None:
-    """Open the replay transcript of a new run as the worker will (422 if it cannot be replayed)."""
+def _check_replay(job_options: dict) -> None:
+    """Open a new run's replay transcript as the worker will (422 if it cannot be replayed)."""
     from parkmind.decision.registry import make_decider
 
-    try:
-        make_decider("replay", transcript=runs.runs_dir / run_id / "replay.jsonl")
-    except ParkmindError as exc:
-        raise domain_error(exc) from None
+    if job_options.get("transcript"):
+        try:
+            make_decider("replay", transcript=job_options["transcript"])
+        except ParkmindError as exc:
+            raise domain_error(exc) from None
 
 
 async def plan(request: Request) -> JSONResponse:
@@ -264,18 +265,13 @@ async def plan(request: Request) -> JSONResponse:
     scene = await run_in_threadpool(checked_scene, data["scene"])
     runs = _state(request).runs
     options = {k: v for k, v in req.to_dict().items() if k not in ("record", "transcript")}
+    replaying = req.planner == "se-llm-ocp" and req.decider == "replay"
     try:
-        run = runs.submit(scene, scene_to_dict(scene), options,
-                          replay_text=replay if req.planner == "se-llm-ocp" and req.decider == "replay" else None)
+        run = await run_in_threadpool(lambda: runs.submit(scene, scene_to_dict(scene), options,
+                                                          replay_text=replay if replaying else None,
+                                                          check=_check_replay if replaying else None))
     except ParkmindError as exc:
         raise domain_error(exc, 503) from None
-    if req.planner == "se-llm-ocp" and req.decider == "replay":
-        try:
-            await run_in_threadpool(_check_replay, runs, run.id)
-        except ApiError:
-            runs.cancel(run.id)
-            runs.discard(run.id)
-            raise
     info = runs.info(run.id)
     return JSONResponse(_run_json(info), status_code=202, headers={"Location": f"/api/runs/{run.id}"})
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from multiprocessing.connection import wait
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from parkmind.errors import ConfigError
 from parkmind.io import scene_to_json
@@ -148,10 +148,13 @@ class RunManager:
                 proc.join(TERMINATE_GRACE + 1.0)
 
     # -- runs ----------------------------------------------------------------------------------------
-    def submit(self, scene, scene_dict: dict, options: dict, *, replay_text: str | None = None) -> Run:
+    def submit(self, scene, scene_dict: dict, options: dict, *, replay_text: str | None = None,
+               check: Callable[[dict], None] | None = None) -> Run:
         """Start a run of ``scene`` (a checked :class:`~parkmind.scene.scene.Scene`, ``scene_dict`` its
         JSON) with plan ``options`` (PlanRequest fields, already checked). ``replay_text`` is the
-        transcript a ``replay`` decider reads. Raises :class:`ConfigError` after shutdown."""
+        transcript a ``replay`` decider reads; ``check(job_options)``, if given, runs once the run's
+        files are written and before anything starts: if it raises, the run is removed and the
+        exception propagates. Raises :class:`ConfigError` after shutdown."""
         if self._closed:
             raise ConfigError("the server is shutting down; no new runs")
         run_id = secrets.token_hex(6)
@@ -165,6 +168,12 @@ class RunManager:
             job_options["record"] = str(folder / "transcript.jsonl")
         (folder / "scene.json").write_text(scene_to_json(scene), encoding="utf-8")
         (folder / "options.json").write_text(json.dumps(options, indent=1) + "\n", encoding="utf-8")
+        if check is not None:
+            try:
+                check(job_options)
+            except BaseException:
+                shutil.rmtree(folder, ignore_errors=True)
+                raise
         run = Run(run_id, folder, scene.name, dict(options))
         with run.lock:
             run.save()
@@ -174,12 +183,6 @@ class RunManager:
                "knowledge": None if self.knowledge is None else str(self.knowledge)}
         threading.Thread(target=self._drive, args=(run, job), name=f"parkmind-run-{run_id}", daemon=True).start()
         return run
-
-    def discard(self, run_id: str) -> None:
-        """Remove the folder of a run that never started (used when its options fail a check)."""
-        with self._lock:
-            self._runs.pop(run_id, None)
-        shutil.rmtree(self.runs_dir / run_id, ignore_errors=True)
 
     def folder(self, run_id: str) -> Path:
         """The folder of run ``run_id``; :class:`UnknownRun` if there is no such run."""

@@ -91,8 +91,14 @@ function redraw() {
   renderer.draw({
     scene: state.scene, vehicle, view, selection: state.selection, draft: state.draft,
     hits: fresh && !state.validation.ok ? state.validation.hits : null,
-    result: state.result, live: state.live, time: state.time, show: state.show,
+    result: state.result, live: state.live, time: state.time, show: state.show, stale: resultIsStale(),
   });
+  $("stale-note").hidden = !resultIsStale();
+}
+
+function resultIsStale() {
+  // the result belongs to the scene as it was planned; an edit since makes it history
+  return !!(state.result && state.resultScene && JSON.stringify(state.resultScene) !== JSON.stringify(state.scene));
 }
 
 function fit() {
@@ -438,7 +444,7 @@ async function loadResult(run) {
 function clearResult() {
   stopPlay();
   state.result = null; state.resultText = null; state.live = null; state.time = null;
-  $("result").innerHTML = '<span class="muted">no result yet</span>';
+  $("result").innerHTML = '<div id="stale-note" hidden></div><span class="muted">no result yet</span>';
   for (const id of ["dl-result", "dl-png", "dl-gif"]) $(id).disabled = true;
   $("dl-transcript").hidden = true;
   $("play-button").disabled = true;
@@ -485,7 +491,7 @@ function showResult() {
     if (s.collision) html += row("collision", `${esc(s.collision.kind)} ${s.collision.obstacle ?? ""} at ${num(s.collision.time, 2, " s")}`);
     html += "</table>";
   }
-  $("result").innerHTML = html;
+  $("result").innerHTML = '<div id="stale-note" class="stale-note" hidden>the scene was edited since this plan: plan again</div>' + html;
   $("dl-result").disabled = false;
   const hasTraj = !!(r.trajectory && r.trajectory.t.length > 1);
   $("dl-png").disabled = !hasTraj;

@@ -50,7 +50,7 @@ export class Renderer {
     });
 
     // result under the cars, live progress above it
-    if (m.result) this.result(world, screen, m);
+    if (m.result) this.result(m.stale ? el("g", { class: "stale" }, world) : world, screen, m);
     if (m.live) this.live(world, m);
 
     // start and goal
