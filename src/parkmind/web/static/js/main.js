@@ -127,6 +127,8 @@ function saveDraft() {
 }
 
 function newScene() {
+  $("builtin-select").value = "";
+  $("tpcap-select").value = "";
   setScene({
     name: "my-lot", family: "custom", description: "drawn in parkmind serve", vehicle: state.options.defaults_vehicle || Object.keys(state.options.vehicles)[0],
     workspace: [[0, 0], [30, 0], [30, 16], [0, 16]], obstacles: [[[12, 0], [16.5, 0], [16.5, 5], [12, 5]], [[19.5, 0], [24, 0], [24, 5], [19.5, 5]]],
@@ -155,6 +157,8 @@ async function openTpcap(name) {
 async function openFile(file) {
   if (!file) return;
   const text = await file.text();
+  $("builtin-select").value = "";
+  $("tpcap-select").value = "";
   try {
     setScene((await postJSON("/api/scenes/parse", { filename: file.name, text })).scene);
   } catch (err) {
@@ -449,6 +453,7 @@ function clearResult() {
   $("dl-transcript").hidden = true;
   $("play-button").disabled = true;
   $("time-slider").disabled = true;
+  $("time-slider").value = "0";
   $("time-label").textContent = "t = –";
 }
 
