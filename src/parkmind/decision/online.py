@@ -177,7 +177,8 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
         if proposal.plan is not None:
             t1 = time.perf_counter()
             count = len(proposal.plan.segments)
-            on_segment = None if progress is None else (lambda res: emit(_segment_event(scene, k, count, res)))
+            on_segment = None if progress is None else (
+                lambda res, k=k, count=count: emit(_segment_event(scene, k, count, res)))
             try:
                 result = solve_plan(scene, proposal.plan, options.plan, on_segment=on_segment)
             except ParkmindError as exc:
