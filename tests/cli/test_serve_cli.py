@@ -41,6 +41,8 @@ def test_bad_options_are_one_line_errors(tmp_path):
     bad_kb.write_text("[1]")
     res = runner.invoke(app, ["serve", "--kb", str(bad_kb)])
     assert res.exit_code == 2 and res.output.startswith("error: ")
+    res = runner.invoke(app, ["serve", "--kb", "nothing-like-this"])
+    assert res.exit_code == 2 and "neither a knowledge-base file" in res.output
 
 
 def test_a_port_in_use_is_a_one_line_error(tmp_path):

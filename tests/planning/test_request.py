@@ -20,6 +20,7 @@ from parkmind.scene.builtin import builtin_scene
     ({"attempts": 2.0}, "attempts must be an integer >= 1"),
     ({"simulate": 1}, "simulate must be true or false"),
     ({"model": 3}, "model must be a string"),
+    ({"knowledge": " "}, "knowledge must name a knowledge base"),
 ])
 def test_bad_requests_are_config_errors(kwargs, message):
     with pytest.raises(ConfigError, match=message):

@@ -39,6 +39,7 @@ def test_health_and_options_come_from_the_library(web):
     assert options["vehicles"]["sedan"]["length"] == PRESETS["sedan"].length
     assert options["defaults"]["budget"] == 60.0 and options["defaults"]["attempts"] == 3
     assert options["default_scene"] in builtin_names()
+    assert options["knowledge"] == ["shipped", "empty"] and options["defaults"]["knowledge"] == "shipped"
 
 
 def test_scene_list_and_scenes(web):
@@ -188,6 +189,7 @@ BAD_OPTIONS = [
     ({"decider": "replay"}, "--decider replay needs --transcript"),
     ({"record": "/tmp/x.jsonl"}, "is a file of the server"),
     ({"speed": 3}, "unknown plan option(s) ['speed']"),
+    ({"knowledge": "/etc/passwd"}, "knowledge must be one of shipped, empty"),
 ]
 
 

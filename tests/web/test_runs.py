@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 
 from parkmind.cli.main import app
 from parkmind.io import scene_from_dict, scene_to_dict
+from parkmind.knowledge.base import EMPTY
 from parkmind.scene.builtin import builtin_scene
 from parkmind.web.runs import RunManager
 
@@ -81,16 +82,18 @@ def test_an_openai_run_records_its_transcript_and_a_replay_reproduces_it(web, tm
         plan = json.loads((PLANS / "bay-reverse-01.json").read_text())
         server.script.append(llm.plan_reply(plan["segments"]))
         bay = web.get("/api/scenes/builtin/bay-reverse-01").json()["scene"]
-        options = {"decider": "openai", "base_url": server.url, "model": llm.MODEL, "image": False, "attempts": 1}
+        options = {"decider": "openai", "base_url": server.url, "model": llm.MODEL, "image": False, "attempts": 1,
+                   "knowledge": "empty"}
         run = web.post("/api/plan", {"scene": bay, "options": options}).json()
         result = web.get(f"/api/runs/{run['id']}/result?wait=300").json()
         info = web.wait(run["id"])
         assert result["success"] and result["decider"]["name"] == "openai" and info["has_transcript"]
+        assert result["knowledge_version"] == EMPTY.version and info["options"]["knowledge"] == "empty"
         assert len(server.requests) == 1 and server.requests[0]["path"].endswith("/chat/completions")
         transcript = web.get(f"/api/runs/{run['id']}/transcript")
         assert transcript.status == 200 and transcript.headers["content-type"].startswith("application/x-ndjson")
         # replay: the transcript's text next to the options; no request reaches the LLM server
-        replay = web.post("/api/plan", {"scene": bay, "options": {"decider": "replay", "attempts": 1},
+        replay = web.post("/api/plan", {"scene": bay, "options": {"decider": "replay", "attempts": 1, "knowledge": "empty"},
                                         "transcript": transcript.body.decode()}).json()
         replayed = web.get(f"/api/runs/{replay['id']}/result?wait=300").json()
         assert replayed["success"] and replayed["decider"]["name"] == "replay" and len(server.requests) == 1

@@ -42,21 +42,15 @@ def plan_command(
     """Plan SCENE end to end with a decider and the OCP layer (exit 0 validated, 1 not)."""
     from parkmind.errors import ConfigError
     from parkmind.io import load_scene, write_result_json
-    from parkmind.knowledge import EMPTY
     from parkmind.planning.request import PlanRequest, plan_scene
 
     if gif is not None and not simulate:
         raise ConfigError("--gif animates the closed-loop run; add --simulate")
     sc = load_scene(scene)
-    knowledge = EMPTY
-    if planner == "se-llm-ocp":
-        from parkmind.knowledge.store import resolve_knowledge
-
-        knowledge = resolve_knowledge(kb)
     request = PlanRequest(planner=planner, budget=budget, decider=decider, base_url=base_url, model=model, image=image,
-                          attempts=attempts, feedback=feedback, soft_constraints=soft_constraints, simulate=simulate,
-                          record=record, transcript=transcript)
-    outcome = plan_scene(sc, request, knowledge)
+                          attempts=attempts, feedback=feedback, soft_constraints=soft_constraints, knowledge=kb,
+                          simulate=simulate, record=record, transcript=transcript)
+    outcome = plan_scene(sc, request)
     if outcome.online is not None:
         result = outcome.online
         for a in result.attempts:

@@ -30,7 +30,8 @@ def serve_command(
     tpcap_dir: Optional[Path] = typer.Option(None, "--tpcap-dir", help="Folder of TPCAP case CSVs the page offers."),
     workers: int = typer.Option(2, "--workers", min=1, help="Planning runs executed at once (each in its own "
                                                             "process); more wait in a queue."),
-    kb: Optional[Path] = typer.Option(None, "--kb", help="Knowledge base JSON for se-llm-ocp runs (default: empty)."),
+    kb: str = typer.Option("shipped", "--kb", help="Default knowledge base of se-llm-ocp runs: a JSON file, `shipped` "
+                                                   "(default) or `empty`; the page offers it, `shipped` and `empty`."),
     open_browser: bool = typer.Option(False, "--open", help="Open the page in the default browser."),
 ) -> None:
     """Serve the web app: open, edit and validate a scene, plan it with live progress, animate the result."""
@@ -42,10 +43,10 @@ def serve_command(
                           "(./dev install does)") from None
     if tpcap_dir is not None and not tpcap_dir.is_dir():
         raise ConfigError(f"--tpcap-dir {tpcap_dir}: no such folder")
-    if kb is not None:
-        from parkmind.knowledge.store import load_knowledge
+    from parkmind.knowledge.store import NAMES, resolve_knowledge
 
-        load_knowledge(kb)  # a bad file is an error now, not in every run
+    resolve_knowledge(kb)  # a bad file is an error now, not in every run
+    kb = kb if kb in NAMES else str(Path(kb).resolve())
     config = WebConfig(runs_dir=runs_dir or default_runs_dir(), tpcap_dir=tpcap_dir, workers=workers, knowledge=kb)
 
     def announce(url: str) -> None:

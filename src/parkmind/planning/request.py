@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping
 from parkmind.decision.online import MAX_ATTEMPTS, OnlineOptions, OnlineResult, run_online
 from parkmind.decision.registry import make_decider
 from parkmind.errors import ConfigError
-from parkmind.knowledge.base import EMPTY, KnowledgeBase
+from parkmind.knowledge.base import KnowledgeBase
 from parkmind.ocp.grounding import GroundingParams
 from parkmind.ocp.sequential import PlanOptions
 from parkmind.planning.interface import DEFAULT_BUDGET, PlannerResult
@@ -31,7 +31,7 @@ from parkmind.trajectory import Trajectory
 Progress = Callable[[dict], None]
 
 _BOOLS = ("image", "feedback", "soft_constraints", "simulate")
-_TEXTS = ("planner", "decider", "base_url", "model", "record", "transcript")
+_TEXTS = ("planner", "decider", "base_url", "model", "knowledge", "record", "transcript")
 
 
 @dataclass(frozen=True)
@@ -41,8 +41,9 @@ class PlanRequest:
     ``budget`` [s] is the wall-clock planning budget; ``decider``, ``base_url``, ``model``,
     ``image``, ``record`` (transcript to write) and ``transcript`` (to replay) choose the decider
     (:func:`parkmind.decision.registry.make_decider`); ``attempts``, ``feedback`` and
-    ``soft_constraints`` set the online loop and Algorithm 1. All of these but ``budget`` apply to
-    ``se-llm-ocp`` only. ``simulate`` executes the final trajectory with the Stanley-PID
+    ``soft_constraints`` set the online loop and Algorithm 1; ``knowledge`` is the knowledge base
+    (:func:`parkmind.knowledge.store.resolve_knowledge`: ``shipped``, ``empty`` or a file). All of
+    these but ``budget`` apply to ``se-llm-ocp`` only. ``simulate`` executes the final trajectory with the Stanley-PID
     controller (``parkmind.control.simulate``) and adds ``"simulation"`` to the result JSON."""
 
     planner: str = DEFAULT_PLANNER
@@ -54,6 +55,7 @@ class PlanRequest:
     attempts: int = MAX_ATTEMPTS
     feedback: bool = True
     soft_constraints: bool = True
+    knowledge: str = "shipped"
     simulate: bool = False
     record: str | Path | None = None
     transcript: str | Path | None = None
@@ -69,10 +71,12 @@ class PlanRequest:
         for name in _BOOLS:
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        for name in ("decider", "base_url", "model"):
+        for name in ("decider", "base_url", "model", "knowledge"):
             value = getattr(self, name)
             if value is not None and not isinstance(value, str):
                 raise ConfigError(f"{name} must be a string, got {value!r}")
+        if not str(self.knowledge).strip():
+            raise ConfigError("knowledge must name a knowledge base: shipped, empty or a .json file")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any] | None) -> "PlanRequest":
@@ -120,9 +124,10 @@ class PlanOutcome:
         return not self.request.simulate or (self.simulation is not None and self.simulation.success)
 
 
-def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: KnowledgeBase = EMPTY, *,
+def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: KnowledgeBase | None = None, *,
                progress: Progress | None = None) -> PlanOutcome:
-    """Plan ``scene`` as ``request`` says (see the module docstring). ``progress`` receives the
+    """Plan ``scene`` as ``request`` says (see the module docstring); ``knowledge`` (a base
+    already loaded) replaces ``request.knowledge``. ``progress`` receives the
     online loop's events (``se-llm-ocp`` only, :mod:`parkmind.decision.online`). Bad options raise
     :class:`~parkmind.errors.ConfigError`, a vehicle the controller cannot drive a
     :class:`~parkmind.errors.ParkmindError` (as ``parkmind plan --simulate`` does); planning
@@ -136,6 +141,10 @@ def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: Kn
                                record=request.record, transcript=request.transcript)
         options = OnlineOptions(max_attempts=request.attempts, feedback=request.feedback, time_budget=request.budget,
                                 plan=PlanOptions(grounding=GroundingParams(soft_constraints=request.soft_constraints)))
+        if knowledge is None:
+            from parkmind.knowledge.store import resolve_knowledge
+
+            knowledge = resolve_knowledge(request.knowledge)
         online = run_online(scene, decider, options, knowledge, progress=progress)
         final = online.final
         outcome = PlanOutcome(request, online.to_dict(scene), online.success,

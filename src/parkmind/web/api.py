@@ -52,6 +52,7 @@ class ApiState:
     runs: RunManager
     tpcap_dir: Path | None
     max_body: int  # [bytes]
+    knowledge: list[str]  # knowledge bases runs may use, the default first (catalog.knowledge_choices)
 
 
 def error_response(status: int, message: str, **extra: Any) -> JSONResponse:
@@ -139,7 +140,7 @@ def _scene_answer(scene) -> dict:
 
 
 async def options(request: Request) -> JSONResponse:
-    return JSONResponse(catalog.options())
+    return JSONResponse(catalog.options(_state(request).knowledge))
 
 
 async def health(request: Request) -> JSONResponse:
@@ -220,11 +221,16 @@ def _run_json(info: dict) -> dict:
     return {**info, "links": _links(info["id"])}
 
 
-def _check_request(options: Any, replay: str | None) -> PlanRequest:
-    """The checked plan options (422 with the CLI's message for bad ones)."""
+def _check_request(options: Any, replay: str | None, knowledge: list[str]) -> PlanRequest:
+    """The checked plan options (422 with the CLI's message for bad ones); ``knowledge``: the
+    bases a run may use, the default first."""
     if options is not None and not isinstance(options, dict):
         raise ApiError(422, "request field 'options' must be a JSON object of plan options", type="ConfigError")
     options = dict(options or {})
+    options.setdefault("knowledge", knowledge[0])
+    if options["knowledge"] not in knowledge:
+        raise ApiError(422, f"knowledge must be one of {', '.join(knowledge)}, got {options['knowledge']!r}; another "
+                            "file must be given to the server: parkmind serve --kb FILE", type="ConfigError")
     for key in ("record", "transcript"):
         if key in options:
             raise ApiError(422, f"plan option {key!r} is a file of the server: an openai run's transcript is written "
@@ -261,7 +267,7 @@ async def plan(request: Request) -> JSONResponse:
     replay = data.get("transcript")
     if replay is not None and not isinstance(replay, str):
         raise ApiError(422, "request field 'transcript' must be the text of a transcript (.jsonl)", type="ConfigError")
-    req = _check_request(data.get("options"), replay)
+    req = _check_request(data.get("options"), replay, _state(request).knowledge)
     scene = await run_in_threadpool(checked_scene, data["scene"])
     runs = _state(request).runs
     options = {k: v for k, v in req.to_dict().items() if k not in ("record", "transcript")}

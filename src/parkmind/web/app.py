@@ -21,6 +21,7 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from parkmind.errors import ParkmindError
+from parkmind.web import catalog
 from parkmind.web.api import ApiError, ApiState, domain_error, error_response, routes
 from parkmind.web.runs import RunManager
 
@@ -33,13 +34,14 @@ MAX_BODY = 64 * 2**20  # [bytes] largest request body (a scene upload or a resul
 @dataclass(frozen=True)
 class WebConfig:
     """Settings of the app: where runs are written, the TPCAP folder offered by the page, how many
-    runs execute at once, the knowledge base of ``se-llm-ocp`` runs, and the host names requests
-    may use (the DNS-rebinding guard; ``("*",)`` accepts any)."""
+    runs execute at once, a knowledge-base file ``se-llm-ocp`` runs may use (and use by default)
+    besides ``shipped`` and ``empty``, and the host names requests may use (the DNS-rebinding
+    guard; ``("*",)`` accepts any)."""
 
     runs_dir: Path
     tpcap_dir: Path | None = None
     workers: int = 2
-    knowledge: Path | None = None
+    knowledge: str = "shipped"  # the default knowledge base: shipped, empty or a file (parkmind serve --kb)
     allowed_hosts: tuple[str, ...] = LOOPBACK_NAMES
     max_body: int = MAX_BODY
     start_method: str | None = None  # multiprocessing start method (default: forkserver, else spawn)
@@ -72,8 +74,7 @@ async def _internal_error(request: Request, exc: Exception):
 
 def create_app(config: WebConfig) -> Starlette:
     """The app for ``config``; its lifespan starts and stops the :class:`RunManager`."""
-    runs = RunManager(config.runs_dir, workers=config.workers, knowledge=config.knowledge,
-                      start_method=config.start_method)
+    runs = RunManager(config.runs_dir, workers=config.workers, start_method=config.start_method)
 
     @asynccontextmanager
     async def lifespan(app: Starlette):
@@ -91,5 +92,6 @@ def create_app(config: WebConfig) -> Starlette:
                             Exception: _internal_error},
         lifespan=lifespan,
     )
-    app.state.api = ApiState(runs=runs, tpcap_dir=config.tpcap_dir, max_body=config.max_body)
+    app.state.api = ApiState(runs=runs, tpcap_dir=config.tpcap_dir, max_body=config.max_body,
+                             knowledge=catalog.knowledge_choices(config.knowledge))
     return app

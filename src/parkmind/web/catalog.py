@@ -10,6 +10,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from parkmind.decision.registry import DECIDERS
+from parkmind.knowledge.store import NAMES as KNOWLEDGE_NAMES
 from parkmind.errors import UnknownPresetError
 from parkmind.io import load_scene, scene_to_dict
 from parkmind.planning.registry import DEFAULT_PLANNER, PLANNERS
@@ -34,7 +35,7 @@ DECIDER_FIELDS: dict[str, list[dict]] = {
 }
 DEFAULT_SCENE = "bay-reverse-01"  # the scene the page opens first (the one of ./dev demo)
 #: settings of the request that apply to se-llm-ocp only
-ONLINE_ONLY = ("decider", "attempts", "feedback", "soft_constraints")
+ONLINE_ONLY = ("decider", "attempts", "feedback", "soft_constraints", "knowledge")
 
 
 def _natural(name: str) -> list:
@@ -78,9 +79,19 @@ def vehicle_presets() -> dict:
             for name, v in PRESETS.items()}
 
 
-def options() -> dict:
-    """Planners, deciders with their settings, vehicle presets and the planning defaults."""
-    defaults = PlanRequest().to_dict()
+def knowledge_choices(default: str = "shipped") -> list[str]:
+    """The knowledge bases a run of the page may use, the default first: ``parkmind serve --kb``
+    (``shipped``, ``empty`` or a file), then the other named bases. No other file of the server
+    is offered (a request cannot name a path)."""
+    names = ["shipped", *(n for n in KNOWLEDGE_NAMES if n != "shipped")]
+    return [default, *(n for n in names if n != default)]
+
+
+def options(knowledge: list[str] | None = None) -> dict:
+    """Planners, deciders with their settings, knowledge bases, vehicle presets and the planning
+    defaults (``knowledge``: :func:`knowledge_choices`)."""
+    knowledge = knowledge or knowledge_choices()
+    defaults = PlanRequest(knowledge=knowledge[0]).to_dict()
     for key in ("record", "transcript"):
         defaults.pop(key)
     return {
@@ -88,6 +99,7 @@ def options() -> dict:
         "default_planner": DEFAULT_PLANNER,
         "deciders": [{"name": name, "fields": DECIDER_FIELDS.get(name, [])} for name in DECIDERS],
         "online_only": list(ONLINE_ONLY),
+        "knowledge": knowledge,
         "vehicles": vehicle_presets(),
         "defaults_vehicle": next(iter(PRESETS)),
         "default_scene": DEFAULT_SCENE if DEFAULT_SCENE in INSTANCES else (builtin_names() or [None])[0],

@@ -91,16 +91,13 @@ class Run:
 class RunManager:
     """Starts, tracks and cancels planning runs; see the module docstring.
 
-    ``workers`` runs execute at once (the others wait, ``queued``); ``knowledge`` is a knowledge
-    base file every ``se-llm-ocp`` run uses (None: the empty base)."""
+    ``workers`` runs execute at once (the others wait, ``queued``)."""
 
-    def __init__(self, runs_dir: Path, *, workers: int = 2, knowledge: Path | None = None,
-                 start_method: str | None = None):
+    def __init__(self, runs_dir: Path, *, workers: int = 2, start_method: str | None = None):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ConfigError(f"workers must be an integer >= 1, got {workers!r}")
         self.runs_dir = Path(runs_dir)
         self.workers = workers
-        self.knowledge = None if knowledge is None else Path(knowledge)
         methods = multiprocessing.get_all_start_methods()
         method = start_method or ("forkserver" if "forkserver" in methods else "spawn")
         self._context = multiprocessing.get_context(method)
@@ -179,8 +176,7 @@ class RunManager:
             run.save()
         with self._lock:
             self._runs[run_id] = run
-        job = {"scene": scene_dict, "options": job_options,
-               "knowledge": None if self.knowledge is None else str(self.knowledge)}
+        job = {"scene": scene_dict, "options": job_options}
         threading.Thread(target=self._drive, args=(run, job), name=f"parkmind-run-{run_id}", daemon=True).start()
         return run
 

@@ -24,12 +24,11 @@ import parkmind.planning.registry  # noqa: F401 - every planner
 from parkmind.errors import ParkmindError, error_text
 from parkmind.io import scene_from_dict
 from parkmind.io.results import dumps_result
-from parkmind.knowledge.base import EMPTY
 from parkmind.planning.request import PlanRequest, plan_scene, simulate_final
 
 
 def main(conn, job: dict) -> None:
-    """Run ``job`` = ``{"scene": scene JSON, "options": PlanRequest fields, "knowledge": path or None}``."""
+    """Run ``job`` = ``{"scene": scene JSON, "options": PlanRequest fields}``."""
     t0 = time.perf_counter()
 
     def send(kind: str, payload) -> None:
@@ -41,14 +40,9 @@ def main(conn, job: dict) -> None:
     try:
         scene = scene_from_dict(job["scene"])
         request = PlanRequest.from_mapping(job["options"])
-        knowledge = EMPTY
-        if job.get("knowledge"):
-            from parkmind.knowledge.store import load_knowledge
-
-            knowledge = load_knowledge(job["knowledge"])
         progress({"event": "planning", "planner": request.planner, "budget": request.budget,
                   "decider": request.decider if request.planner == "se-llm-ocp" else None})
-        outcome = plan_scene(scene, replace(request, simulate=False), knowledge, progress=progress)
+        outcome = plan_scene(scene, replace(request, simulate=False), progress=progress)
         data = outcome.data
         progress({"event": "planned", "success": outcome.planned, "status": data.get("status"),
                   "message": data.get("message")})

@@ -276,6 +276,8 @@ function buildPlanForm() {
   $("decider-select").value = d.decider;
   $("budget-input").value = d.budget;
   $("attempts-input").value = d.attempts;
+  $("knowledge-select").replaceChildren(...o.knowledge.map((k) => new Option(k, k)));
+  $("knowledge-select").value = d.knowledge;
   $("feedback-check").checked = d.feedback;
   $("soft-check").checked = d.soft_constraints;
   $("simulate-check").checked = true; // the page shows the closed loop beside the plan
@@ -317,7 +319,8 @@ async function collectRequest() {
   const body = { scene: state.scene, options };
   if (options.planner === "se-llm-ocp") {
     Object.assign(options, { decider: $("decider-select").value, attempts: Number($("attempts-input").value),
-                             feedback: $("feedback-check").checked, soft_constraints: $("soft-check").checked });
+                             feedback: $("feedback-check").checked, soft_constraints: $("soft-check").checked,
+                             knowledge: $("knowledge-select").value });
     for (const input of $("decider-fields").querySelectorAll("input")) {
       const name = input.dataset.field;
       if (input.dataset.type === "bool") options[name] = input.checked;
