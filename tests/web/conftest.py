@@ -4,6 +4,7 @@ page tests, and a small HTTP client (urllib, no extra dependency)."""
 from __future__ import annotations
 
 import json
+import os
 import threading
 import time
 import urllib.error
@@ -13,6 +14,9 @@ from pathlib import Path
 
 import pytest
 
+if os.environ.get("PARKMIND_REQUIRE_BROWSER"):  # CI: the web extra must be installed, never skip
+    import starlette  # noqa: F401
+    import uvicorn  # noqa: F401
 pytest.importorskip("starlette", reason="the web extra is not installed: pip install -e '.[web]'")
 pytest.importorskip("uvicorn", reason="the web extra is not installed: pip install -e '.[web]'")
 

@@ -228,10 +228,11 @@ def test_cancel_a_long_run(web, bay):
     run = web.post("/api/plan", {"scene": scene, "options": {"budget": 300, "simulate": True}}).json()
     early = web.get(f"/api/runs/{run['id']}/result")
     assert "has no result yet" in _error(early, 409) and early.json()["state"] in ("queued", "running")
+    assert _error(web.post(f"/api/runs/{run['id']}/cancel", raw=b"", content_type="text/plain"), 415)  # no form can cancel
     cancelled = web.post(f"/api/runs/{run['id']}/cancel").json()
     assert cancelled["id"] == run["id"]
     info = web.wait(run["id"], timeout=30)
-    assert info["state"] == "cancelled" and info["error"] == "cancelled by the user" or info["error"].startswith("cancelled")
+    assert info["state"] == "cancelled" and info["error"] in ("cancelled by the user", "cancelled before it started")
     assert "ended without a result" in _error(web.get(f"/api/runs/{run['id']}/result"), 409)
     assert web.post(f"/api/runs/{run['id']}/cancel").json()["state"] == "cancelled"  # cancelling again changes nothing
     events = web.get(f"/api/runs/{run['id']}?since=0").json()["events"]

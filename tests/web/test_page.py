@@ -146,6 +146,10 @@ def test_plan_a_moved_goal_in_the_browser_and_refuse_a_goal_in_an_obstacle(web, 
     with page.expect_download() as download:
         page.click("[data-testid=dl-png]")
     assert Path(download.value.path()).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with page.expect_download(timeout=120_000) as download:
+        page.click("[data-testid=dl-gif]")
+    assert download.value.suggested_filename == "bay-reverse-01.gif"
+    assert Path(download.value.path()).read_bytes()[:6] == b"GIF89a"
 
     # 5. drag the goal into an obstacle: the server's message, the collision drawn, no plan
     runs_before = len(web.get("/api/runs").json()["runs"])

@@ -175,10 +175,10 @@ def _parse_upload(filename: str, text: str) -> dict:
     if suffix == ".json":
         try:
             scene = scene_from_json(text, source=filename)
-        except CollisionError:  # answer the poses and the scene as for an edit
-            data = json.loads(text)
-            checked_scene(data, source=filename)
-            raise
+        except CollisionError:
+            # the file is well formed and only a pose collides: answer the poses and the scene, as for an edit
+            checked_scene(json.loads(text), source=filename)
+            raise  # not reached: checked_scene raised the 422
         except ParkmindError as exc:
             raise domain_error(exc) from None
     elif suffix == ".csv":
@@ -397,6 +397,7 @@ def _run_file(request: Request, name: str, media_type: str, suffix: str) -> Resp
 
 async def cancel_run(request: Request) -> JSONResponse:
     run_id = _run_id(request)
+    _fields(await _json_body(request), ())  # {} as JSON: no cross-site form can cancel a run
     try:
         info = await run_in_threadpool(_state(request).runs.cancel, run_id)
     except UnknownRun:

@@ -31,6 +31,7 @@ from typing import Any, Callable
 
 from parkmind.errors import ConfigError
 from parkmind.io import scene_to_json
+from parkmind.io.results import json_ready
 
 log = logging.getLogger("parkmind.web")
 
@@ -68,6 +69,7 @@ class Run:
     events: list[dict] = field(default_factory=list)
     cancel_requested: bool = False
     process: Any = None
+    thread: threading.Thread | None = field(default=None, repr=False)
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     def info(self) -> dict:
@@ -140,9 +142,8 @@ class RunManager:
         for run in live:
             self.cancel(run.id, reason="interrupted")
         for run in live:
-            proc = run.process
-            if proc is not None:
-                proc.join(TERMINATE_GRACE + 1.0)
+            if run.thread is not None:  # it records the final state once its process has ended
+                run.thread.join(2 * TERMINATE_GRACE + 1.0)
 
     # -- runs ----------------------------------------------------------------------------------------
     def submit(self, scene, scene_dict: dict, options: dict, *, replay_text: str | None = None,
@@ -177,7 +178,8 @@ class RunManager:
         with self._lock:
             self._runs[run_id] = run
         job = {"scene": scene_dict, "options": job_options}
-        threading.Thread(target=self._drive, args=(run, job), name=f"parkmind-run-{run_id}", daemon=True).start()
+        run.thread = threading.Thread(target=self._drive, args=(run, job), name=f"parkmind-run-{run_id}", daemon=True)
+        run.thread.start()
         return run
 
     def folder(self, run_id: str) -> Path:
@@ -309,7 +311,7 @@ class RunManager:
 
     def _add_event(self, run: Run, event: dict) -> None:
         with run.lock:
-            event = {"seq": len(run.events), **event}
+            event = {"seq": len(run.events), **json_ready(event)}  # strict JSON: NaN/inf become null
             run.events.append(event)
             with (run.folder / "events.jsonl").open("a", encoding="utf-8") as f:
                 f.write(json.dumps(event, allow_nan=False, default=str) + "\n")
