@@ -66,6 +66,8 @@ def test_levers_become_options_and_constraints():
                         _entry(allowed=("segment_cap:12",))), base)
     assert rules.options["max_segments"] == 12  # raising caps combine by the largest
     assert rules.options["maneuver_budget"] == 2 * base.maneuver_budget and rules.options["maneuver_escalate_always"]
+    only_extended = read_rules((_entry(allowed=("turn_search:1",)),), base).options
+    assert only_extended == {"maneuver_escalate_always": True}
     assert rules.options["pocket_depth"] == 9
     c = rules.constraints
     assert c.sequences_first == ((-1, 1, -1),) and c.sequences_forbidden == frozenset({(-1,)})

@@ -64,7 +64,7 @@ def test_the_geometric_reviser_proposes_in_order_and_skips_what_was_tried():
     assert [p.feature for p in entry.when] == ["goal_kind", "goal_lateral_free", "corridor_width"]
     assert all(p.holds(scene_features(builtin_scene("garage-04"))) for p in entry.when)
     second = reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=({"delta": first.delta.to_dict()},)))
-    assert "segment_cap:12" in second.delta.operations[0].entry.allowed[0]
+    assert "segment_cap:12" in second.delta.operations[0].entry.allowed[0] and "turn_search:2" in second.delta.operations[0].entry.allowed[0]
     tried = tuple({"delta": d.to_dict()} for _, d in reviser.candidates(item, KnowledgeBase(), 8))
     assert reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=tried)).exhausted
 
@@ -72,7 +72,7 @@ def test_the_geometric_reviser_proposes_in_order_and_skips_what_was_tried():
 def test_an_entry_that_misses_the_scene_on_its_bounds_is_widened_and_two_are_merged():
     features = scene_features(builtin_scene("garage-04"))
     tight = [Predicate("goal_kind", ("garage",)), Predicate("goal_lateral_free", high=features.goal_lateral_free - 0.3)]
-    allowed = ("plan up to 10 segments with a deeper multi-point-turn search (segment_cap:10, turn_search:2)",)
+    allowed = ("plan up to 10 segments with a deeper multi-point-turn search (segment_cap:10, turn_search:1)",)
     one = KnowledgeBase((KnowledgeEntry("K1", "garages", tuple(tight), allowed),))
     label, delta = GeometricReviser().candidates(_item("garage-04"), one, 8)[0]
     assert label.startswith("widen K1") and delta.operations[0].op == "modify"

@@ -27,9 +27,10 @@ tag                        in ``allowed``                          in ``forbidde
                            point lies in this box of the goal's
                            frame [m] (x along the goal heading,
                            y to its left)
-``turn_search:N``          the multi-point-turn searches get N     (ignored)
-                           times their expansions (N in 2..4) and
-                           the goal search is always extended
+``turn_search:N``          the goal's multi-point-turn search is   (ignored)
+                           always extended; with N in 2..4 every
+                           turn search also gets N times its
+                           expansions
 ``pocket_depth:N``         shuffles out of a confined goal up to   (ignored)
                            N moves (N in 1..10)
 =========================  ======================================  ==================================
@@ -171,11 +172,12 @@ def read_rules(knowledge, base_options=None) -> KnowledgeRules:
     options: dict[str, Any] = {}
     if cap is not None:
         options["max_segments"] = cap
-    if turn is not None and turn > 1 and base_options is not None:
-        options.update(maneuver_budget=base_options.maneuver_budget * turn,
-                       maneuver_extend=base_options.maneuver_extend * turn,
-                       maneuver_goal_extend=base_options.maneuver_goal_extend * turn,
-                       maneuver_escalate_always=True)
+    if turn is not None:
+        options["maneuver_escalate_always"] = True
+        if turn > 1 and base_options is not None:
+            options.update(maneuver_budget=base_options.maneuver_budget * turn,
+                           maneuver_extend=base_options.maneuver_extend * turn,
+                           maneuver_goal_extend=base_options.maneuver_goal_extend * turn)
     if pocket is not None:
         options["pocket_depth"] = pocket
     first_sequences = [s for s in first_sequences if s not in forbidden_sequences]

@@ -8,10 +8,11 @@ scenes like the failed one:
 1. **widen** — an entry that already carries the lever the failure calls for, for the same
    goal kind, but misses this scene only on its tightness bounds: ``modify`` it so that its
    bounds include this scene (two such entries with the same lever: ``merge`` them);
-2. **more segments and a deeper turn search** (``segment_cap:N``, ``turn_search:2``) when the
-   decider found no plan within its cap, used every segment of it, ran out of search budget
-   or could only propose guesses that cut through the scene — first a cap of
-   ``max_segments + 2``, then :data:`~parkmind.plan.schema.MAX_SEGMENTS_EXTENDED`;
+2. **a fuller turn search, more segments** when the decider found no plan within its cap, used
+   every segment of it, ran out of search budget or could only propose guesses that cut through
+   the scene: first, if plans were found, the goal's multi-point-turn search in full
+   (``turn_search:1``); then ``segment_cap:N`` with ``N = max_segments + 2`` (``turn_search:1``)
+   and :data:`~parkmind.plan.schema.MAX_SEGMENTS_EXTENDED` (``turn_search:2``);
 3. **switch the final entry mode** (``final_mode:M`` forbidden) when the final segment failed
    in mode ``M`` and never in the other one;
 4. **never the failed gear sequence first** (``modes:SEQ`` forbidden) when the first attempt's
@@ -190,11 +191,16 @@ class GeometricReviser(KnowledgeReviser):
         out = []
         if pats & set(SEARCH_PATTERNS):
             why = _search_why(pats, max_segments)
-            for cap in dict.fromkeys((min(MAX_SEGMENTS_EXTENDED, max_segments + 2), MAX_SEGMENTS_EXTENDED)):
-                if cap > max_segments:
-                    out.append((f"segment cap {cap}, deeper turn search",
-                                (f"plan up to {cap} segments with a deeper multi-point-turn search "
-                                 f"(segment_cap:{cap}, turn_search:2)",), (), why))
+            longer = [cap for cap in dict.fromkeys((min(MAX_SEGMENTS_EXTENDED, max_segments + 2), MAX_SEGMENTS_EXTENDED))
+                      if cap > max_segments]
+            if not pats & {"no_plan", "cap_reached"}:  # plans exist but cut through the scene: search turns first
+                out.append(("extended turn search", ("search multi-point turns out of the goal in full "
+                                                     "(turn_search:1)",), (), why))
+            for k, cap in enumerate(longer):
+                effort = 1 if k == 0 else 2
+                out.append((f"segment cap {cap}, turn search x{effort}",
+                            (f"plan up to {cap} segments with a deeper multi-point-turn search "
+                             f"(segment_cap:{cap}, turn_search:{effort})",), (), why))
         finals = failed_final_modes(item)
         if len(finals) == 1:
             mode = next(iter(finals))
