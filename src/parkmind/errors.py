@@ -71,3 +71,8 @@ class ConfigError(ParkmindError, TypeError):
 class KnowledgeFormatError(SceneFormatError):
     """A knowledge base, entry, predicate or knowledge delta is malformed (file, field and what
     to change in the message, like :class:`SceneFormatError`)."""
+
+
+class BudgetExhausted(ParkmindError, TimeoutError):
+    """The planning deadline passed inside a layer that cannot return a partial result
+    (:mod:`parkmind.deadline`); planners turn it into the status ``budget_exhausted``."""

@@ -10,14 +10,13 @@ from parkmind.errors import SolverError
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.model import simulate
 from parkmind.ocp.sequential import initial_state
+from parkmind.deadline import deadline_remaining, solver_deadline
+from parkmind.ocp.budgeted import BudgetedIpopt
 from parkmind.ocp.signed import (
-    BudgetedIpopt,
     SignedOptions,
     choose_signed_n,
-    deadline_remaining,
     gear_grounded,
     solve_signed,
-    solver_deadline,
     split_gears,
 )
 from parkmind.ocp.solvers import Ipopt

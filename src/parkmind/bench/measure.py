@@ -4,7 +4,7 @@
 * CPU time: ``time.process_time()`` (user + system time of all threads of this process; IPOPT,
   MUMPS and BLAS threads included) plus the CPU time of the child processes that ended during the
   run (``getrusage(RUSAGE_CHILDREN)``: the segment OCPs solve in forked children under a deadline,
-  see :class:`parkmind.ocp.signed.DeadlineGuard`); ``cpu_time_children`` is that share;
+  see :class:`parkmind.ocp.budgeted.DeadlineGuard`); ``cpu_time_children`` is that share;
 * peak memory: the peak resident set size *of this run*. On Linux the kernel's high-water mark
   ``VmHWM`` (``/proc/self/status``) is reset at the start of the run by writing ``5`` to
   ``/proc/self/clear_refs`` (Linux >= 4.0) and read at its end, so the peak is per run even in a

@@ -297,7 +297,7 @@ def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver) -
     :data:`DEFAULT_CACHE_SIZE`, or the environment variable ``PARKMIND_NLP_CACHE_SIZE``, or
     :func:`set_cache_size`): an entry costs about 30 MB at N=40, P=4 and 380 MB at N=300, P=16
     (docs/planners.md). A solver with a ``wrap(function)`` method (e.g.
-    :class:`parkmind.ocp.signed.BudgetedIpopt`) wraps the built ``nlpsol`` function."""
+    :class:`parkmind.ocp.budgeted.BudgetedIpopt`) wraps the built ``nlpsol`` function."""
     key = (N, P, V, transcription.integrator, transcription.substeps, solver.key())
     nlp = _CACHE.get(key)
     if nlp is not None:

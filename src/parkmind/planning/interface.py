@@ -4,8 +4,8 @@ In the style of commonroad-io's planner interface: a :class:`Planner` has a ``na
 method, ``plan(scene, *, budget=60.0) -> PlannerResult``. Every planner
 
 * honours a wall-clock ``budget`` [s] (running out of it is the status ``"budget_exhausted"``,
-  never a hang: the budget is passed down to the search, to every IPOPT call through
-  :func:`parkmind.ocp.signed.solver_deadline`, and to the online loop);
+  never a hang: the budget is the active :class:`parkmind.deadline.Deadline` of the run, which
+  the search, every IPOPT call, the decider, the LLM client and the online loop honour);
 * never raises on a planning failure (a :class:`~parkmind.errors.ParkmindError` raised inside
   becomes the status ``"error"`` with its message);
 * is judged by the common validator: ``success`` means the returned trajectory passed
@@ -30,10 +30,10 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from parkmind.errors import ConfigError, ParkmindError
+from parkmind.deadline import Deadline, deadline_scope
+from parkmind.errors import BudgetExhausted, ConfigError, ParkmindError
 from parkmind.ocp.grounding import terminal_region_dict
 from parkmind.ocp.sequential import RESULT_FORMAT
-from parkmind.ocp.signed import solver_deadline
 from parkmind.plan.schema import plan_to_dict
 from parkmind.plan.types import GroundedSegment, ManeuverPlan
 from parkmind.scene.scene import Scene
@@ -131,6 +131,10 @@ class Budget:
     def exhausted(self) -> bool:
         return time.perf_counter() >= self.deadline
 
+    def as_deadline(self) -> Deadline:
+        """The :class:`~parkmind.deadline.Deadline` of this budget."""
+        return Deadline(self.deadline)
+
 
 class Planner(ABC):
     """A parking planner: ``plan(scene, budget=...) -> PlannerResult`` (see the module docstring).
@@ -147,8 +151,10 @@ class Planner(ABC):
         t0 = time.perf_counter()
         b = Budget(t0, t0 + float(budget))
         try:
-            with solver_deadline(b.deadline):
+            with deadline_scope(b.deadline):
                 result = self._plan(scene, b)
+        except BudgetExhausted as exc:
+            result = self.failure("budget_exhausted", str(exc), {})
         except ParkmindError as exc:
             result = self.failure("error", f"{type(exc).__name__}: {exc}", {})
         timing = dict(result.timing)

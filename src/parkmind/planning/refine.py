@@ -13,7 +13,8 @@ import time
 from dataclasses import dataclass, field
 
 from parkmind.ocp.sequential import initial_state
-from parkmind.ocp.signed import BudgetedIpopt, SignedOptions, SignedResult, solve_signed
+from parkmind.ocp.budgeted import BudgetedIpopt
+from parkmind.ocp.signed import SignedOptions, SignedResult, solve_signed
 from parkmind.ocp.transcription import MultipleShooting
 from parkmind.planning.interface import Budget, Planner, PlannerResult
 from parkmind.scene.scene import Scene

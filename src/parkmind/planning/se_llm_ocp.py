@@ -17,8 +17,8 @@ from parkmind.decision.online import OnlineOptions, OnlineResult, run_online
 from parkmind.decision.registry import make_decider
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import EMPTY, KnowledgeBase
+from parkmind.ocp.budgeted import budgeted
 from parkmind.planning.interface import Budget, Planner, PlannerResult
-from parkmind.planning.smc_ocp import budgeted
 from parkmind.scene.scene import Scene
 
 

@@ -12,13 +12,12 @@ Hermite).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from parkmind.ocp.sequential import PlanOptions, solve_plan
-from parkmind.ocp.signed import BudgetedIpopt
-from parkmind.ocp.solvers import Ipopt
+from parkmind.ocp.budgeted import budgeted
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.planning.hybrid_astar import run_search, search_diagnostics
 from parkmind.planning.interface import Budget, Planner, PlannerResult
@@ -29,14 +28,6 @@ from parkmind.trajectory import Trajectory
 
 ANCHOR_FRACTIONS = (0.25, 0.5, 0.75, 1.0)  # [-] of each gear segment's arc length
 SEARCH_SHARE = 0.5  # [-] fraction of the planning budget the Hybrid A* stage may use
-
-
-def budgeted(options: PlanOptions) -> PlanOptions:
-    """``options`` with its IPOPT solver made deadline-aware (other back ends are kept)."""
-    s = options.solver
-    if isinstance(s, Ipopt) and not isinstance(s, BudgetedIpopt):
-        s = BudgetedIpopt(**{f: getattr(s, f) for f in s.__dataclass_fields__})
-    return replace(options, solver=s)
 
 
 def sparse_plan(scene: Scene, trajectory: Trajectory, fractions=ANCHOR_FRACTIONS) -> ManeuverPlan:
