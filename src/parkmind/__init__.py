@@ -11,12 +11,16 @@ from parkmind.errors import (
     SceneFormatError,
     UnknownPresetError,
 )
-from parkmind.scene.pose import Pose
-from parkmind.scene.scene import Scene
-from parkmind.scene.vehicle import VehicleParams, vehicle_preset
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.scene.pose": ("Pose",),
+    "parkmind.scene.scene": ("Scene",),
+    "parkmind.scene.vehicle": ("VehicleParams", "vehicle_preset"),
+})
 
 __version__ = "0.1.0"
-
 __all__ = [
     "CollisionError",
     "ParkmindError",

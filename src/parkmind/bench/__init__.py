@@ -13,13 +13,25 @@ its key, :func:`execute`), :mod:`~parkmind.bench.measure` (time and memory of a 
 See docs/bench.md.
 """
 
-from parkmind.bench.executors import EXECUTORS, Executor, InlineExecutor, LocalExecutor, RayExecutor, make_executor
-from parkmind.bench.records import RECORDS_FILE, RecordFile, RecordWriter, read_records, stable_view
-from parkmind.bench.report import Outputs, build_outputs
-from parkmind.bench.suite import SceneEntry, resolve_suite, scene_hash
-from parkmind.bench.sweep import BenchConfig, BenchSummary, Tally, build_tasks, run_bench
-from parkmind.bench.tables import MethodStats, table1, table2, write_table2, write_tables
-from parkmind.bench.tasks import ABLATIONS, DeciderSpec, RunTask, execute
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.bench.executors": (
+        "EXECUTORS",
+        "Executor",
+        "InlineExecutor",
+        "LocalExecutor",
+        "RayExecutor",
+        "make_executor",
+    ),
+    "parkmind.bench.records": ("RECORDS_FILE", "RecordFile", "RecordWriter", "read_records", "stable_view"),
+    "parkmind.bench.report": ("Outputs", "build_outputs"),
+    "parkmind.bench.suite": ("SceneEntry", "resolve_suite", "scene_hash"),
+    "parkmind.bench.sweep": ("BenchConfig", "BenchSummary", "Tally", "build_tasks", "run_bench"),
+    "parkmind.bench.tables": ("MethodStats", "table1", "table2", "write_table2", "write_tables"),
+    "parkmind.bench.tasks": ("ABLATIONS", "DeciderSpec", "RunTask", "execute"),
+})
 
 __all__ = [
     "ABLATIONS",

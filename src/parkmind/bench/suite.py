@@ -26,11 +26,12 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from parkmind.errors import ConfigError
-from parkmind.io import load_scene
-from parkmind.io.reader import SUFFIXES
-from parkmind.io.scene_json import scene_to_json
-from parkmind.scene.scene import Scene
+
+if TYPE_CHECKING:  # scenes (numpy, shapely) are imported when a suite is resolved: SUITE_HELP stays cheap
+    from parkmind.scene.scene import Scene
 
 SUITE_HELP = ("builtin, builtin:<family>, train, train:<family>, tpcap:<folder>, a folder of .json/.csv scene files, "
               "or scene names/files; "
@@ -53,6 +54,8 @@ class SceneEntry:
 
 def scene_hash(scene: Scene) -> str:
     """Content hash of a scene: sha256 of its scene JSON (world frame, exact floats), 16 hex digits."""
+    from parkmind.io.scene_json import scene_to_json
+
     return hashlib.sha256(scene_to_json(scene).encode("utf-8")).hexdigest()[:16]
 
 
@@ -61,6 +64,8 @@ def _natural_key(path: Path) -> list:
 
 
 def _folder_specs(folder: Path, pattern: str | None, item: str) -> list[tuple[str, str]]:
+    from parkmind.io.reader import SUFFIXES
+
     if not folder.is_dir():
         raise ConfigError(f"suite item {item!r}: {folder} is not a folder; suites are {SUITE_HELP}")
     if pattern is not None:
@@ -75,6 +80,7 @@ def _folder_specs(folder: Path, pattern: str | None, item: str) -> list[tuple[st
 
 def _item_specs(item: str) -> list[tuple[str, str]]:
     """``(id, spec)`` pairs of one suite item."""
+    from parkmind.io.reader import SUFFIXES
     from parkmind.scene.builtin import INSTANCES, builtin_names
 
     if item == "builtin":
@@ -112,6 +118,8 @@ def _item_specs(item: str) -> list[tuple[str, str]]:
 def resolve_suite(suite: str) -> list[SceneEntry]:
     """The scenes of ``suite`` in order (see the module docstring); raises :class:`ConfigError`
     for an empty or ambiguous suite and the loader's errors for a scene that cannot be read."""
+    from parkmind.io import load_scene
+
     if not isinstance(suite, str) or not suite.strip():
         raise ConfigError(f"empty suite; give {SUITE_HELP}")
     entries: list[SceneEntry] = []

@@ -13,7 +13,7 @@ from typing import Optional
 import typer
 
 kb_app = typer.Typer(help="Inspect parking-decision knowledge bases (show, diff, match).", no_args_is_help=True,
-                     context_settings={"help_option_names": ["-h", "--help"]})
+                     context_settings={"help_option_names": ["-h", "--help"]}, rich_markup_mode=None)
 KB_HELP = "Knowledge base: a JSON file, `shipped` (default) or `empty`."
 
 

@@ -9,16 +9,12 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 
-from parkmind.geometry.summary import RHO_CAP, pose_summary  # noqa: F401 - re-exported
-from parkmind.geometry.summary import scene_summary as geometric_summary
-from parkmind.io import load_scene, scene_to_dict, write_scene_json
-from parkmind.scene.builtin import builtin_names, builtin_scene, builtin_suite
-from parkmind.scene.certify import GENEROUS_BUDGET
-from parkmind.scene.scene import Scene
+if TYPE_CHECKING:  # the library is imported inside the commands: `parkmind --help` stays fast
+    from parkmind.scene.scene import Scene
 
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -26,6 +22,7 @@ scenes_app = typer.Typer(
     help="List, inspect and export parking scenes.",
     no_args_is_help=True,
     context_settings={"help_option_names": ["-h", "--help"]},
+    rich_markup_mode=None,  # plain click help: rendering it with rich costs more than the rest of start-up
 )
 
 
@@ -41,12 +38,15 @@ def fmt(value: float, digits: int) -> str:
     return f"{0.0:.{digits}f}" if float(text) == 0.0 else text
 
 
-def scene_summary(scene: Scene, *, rho_cap: float = RHO_CAP) -> dict:
+def scene_summary(scene: Scene, *, rho_cap: float | None = None) -> dict:
     """The numbers ``scenes show`` prints, as a JSON-ready dict (lengths in metres): the geometry
-    (:func:`parkmind.geometry.summary.scene_summary`) and the scene features knowledge retrieval
-    matches."""
+    (:func:`parkmind.geometry.summary.scene_summary`, ``rho_cap`` None: its default
+    :data:`~parkmind.geometry.summary.RHO_CAP`) and the scene features knowledge retrieval matches."""
+    from parkmind.geometry.summary import RHO_CAP
+    from parkmind.geometry.summary import scene_summary as geometric_summary
     from parkmind.knowledge.features import scene_features
 
+    rho_cap = RHO_CAP if rho_cap is None else rho_cap
     return {**geometric_summary(scene, rho_cap=rho_cap), "features": scene_features(scene).to_dict()}
 
 
@@ -117,6 +117,8 @@ def list_scenes(
     from rich.console import Console
     from rich.table import Table
 
+    from parkmind.scene.builtin import builtin_suite
+
     scenes = [s for s in builtin_suite() if family is None or s.family == family]
     if family is not None and not scenes:
         families = sorted({s.family for s in builtin_suite()})
@@ -142,9 +144,13 @@ def show_scene(
         None, "--json", help="Write the summary plus the scene (world frame) as JSON here."
     ),
     size: int = typer.Option(768, "--size", min=128, help="Picture size: longer side in pixels."),
-    rho_cap: float = typer.Option(RHO_CAP, "--rho-cap", min=0.0, help="Cap of the clearance radius rho [m]."),
+    rho_cap: Optional[float] = typer.Option(
+        None, "--rho-cap", min=0.0, help="Cap of the clearance radius rho [m] (default: RHO_CAP of geometry.summary, 1 m)."
+    ),
 ) -> None:
     """Summary of one scene (poses in world coordinates, clearance and rho at start and goal)."""
+    from parkmind.io import load_scene, scene_to_dict
+
     scene = load_scene(scene_spec)
     summary = scene_summary(scene, rho_cap=rho_cap)
     for line in summary_lines(summary):
@@ -165,6 +171,9 @@ def export_scenes(
     directory: Path = typer.Argument(..., metavar="DIR", help="Output directory (created if missing)."),
 ) -> None:
     """Write every built-in scene as DIR/<name>.json (world frame) and print the count."""
+    from parkmind.io import write_scene_json
+    from parkmind.scene.builtin import builtin_names, builtin_scene
+
     directory.mkdir(parents=True, exist_ok=True)
     names = builtin_names()
     for name in names:
@@ -180,8 +189,10 @@ def certify_scenes(
     out: Optional[Path] = typer.Option(
         None, "--out", help="Certificate folder (default: the package's parkmind/scene/builtin/certificates)."
     ),
-    budget: float = typer.Option(
-        GENEROUS_BUDGET, "--budget", min=1.0, help="Budget [s] of each generous tier (the ha-default tier keeps 60 s)."
+    budget: Optional[float] = typer.Option(
+        None, "--budget", min=1.0,
+        help="Budget [s] of each generous tier (default: GENEROUS_BUDGET of scene.certify, 300 s; the ha-default "
+             "tier keeps 60 s).",
     ),
     force: bool = typer.Option(False, "--force", help="Recertify even scenes whose certificate is still valid."),
     check: bool = typer.Option(
@@ -192,7 +203,9 @@ def certify_scenes(
     finer Hybrid A*, HA*+OCP), cheapest first, and keep the validated reference trajectory as
     DIR/<name>.json. Still-valid certificates are kept unless --force. Exit 1 if a scene stays
     uncertified. See docs/builtin-suite.md."""
+    from parkmind.scene.builtin import builtin_names, builtin_scene
     from parkmind.scene.certify import (
+        GENEROUS_BUDGET,
         certificate_path,
         certify_scene,
         check_certificate,
@@ -200,6 +213,7 @@ def certify_scenes(
         write_certificate,
     )
 
+    budget = GENEROUS_BUDGET if budget is None else budget
     wanted = names or builtin_names()
     unknown = [n for n in wanted if n not in builtin_names()]
     if unknown:

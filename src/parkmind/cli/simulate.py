@@ -14,14 +14,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Optional, Tuple
+from typing import TYPE_CHECKING, Optional, Tuple
 
 import typer
 
-from parkmind.io import load_scene, read_result_json, reference_from_result, write_result_json
-from parkmind.scene.pose import Pose
-from parkmind.scene.scene import Scene
-from parkmind.trajectory import Trajectory
+if TYPE_CHECKING:  # the library is imported inside the commands: `parkmind --help` stays fast
+    from parkmind.scene.scene import Scene
+    from parkmind.trajectory import Trajectory
 
 EXIT_OK, EXIT_FAILED = 0, 1
 SIMULATION_FORMAT = "parkmind-simulation/1"
@@ -45,6 +44,7 @@ def gif_path(value: Optional[Path]) -> Optional[Path]:
 def summary_lines(scene: Scene, sim) -> list[str]:
     """A short human summary of a run: status, final errors, tracking errors, collision, verdict."""
     from parkmind.control import GOAL_HEADING_TOL_DEG, GOAL_POSITION_TOL
+    from parkmind.scene.pose import Pose
 
     lines = [
         f"closed loop: {sim.status} after {sim.duration:.1f} s, "
@@ -112,6 +112,7 @@ def simulate_command(
     """Execute RESULT's trajectory on SCENE in closed loop (exit 0 success, 1 not, 2 bad input)."""
     from parkmind.control import ControllerParams, Disturbances
     from parkmind.control.record import simulation_record
+    from parkmind.io import load_scene, read_result_json, reference_from_result, write_result_json
 
     sc = load_scene(scene)
     data = read_result_json(result)

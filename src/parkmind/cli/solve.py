@@ -10,12 +10,6 @@ from typing import Optional
 
 import typer
 
-from parkmind.io import load_scene, read_result_json, result_plan_and_trajectory, write_result_json
-from parkmind.ocp.grounding import GroundingParams, ground_plan
-from parkmind.ocp.sequential import PlanOptions, solve_plan
-from parkmind.plan.schema import load_plan
-from parkmind.validation import validate
-
 EXIT_OK, EXIT_FAILED = 0, 1
 
 
@@ -40,6 +34,11 @@ def solve_command(
                                           help="Adaptive terminal regions (Algorithm 1), or every endpoint a task goal."),
 ) -> None:
     """Ground PLAN on SCENE, solve the segment OCPs in sequence, validate (exit 0 validated, 1 not)."""
+    from parkmind.io import load_scene, write_result_json
+    from parkmind.ocp.grounding import GroundingParams
+    from parkmind.ocp.sequential import PlanOptions, solve_plan
+    from parkmind.plan.schema import load_plan
+
     sc = load_scene(scene)
     pl = load_plan(plan, sc)
     options = PlanOptions(grounding=GroundingParams(soft_constraints=soft_constraints))
@@ -62,6 +61,10 @@ def validate_command(
                                           help="Ground the result's plan as it was solved."),
 ) -> None:
     """Re-check a result's trajectory with the independent validator (exit 0 valid, 1 not)."""
+    from parkmind.io import load_scene, read_result_json, result_plan_and_trajectory
+    from parkmind.ocp.grounding import GroundingParams, ground_plan
+    from parkmind.validation import validate
+
     sc = load_scene(scene)
     data = read_result_json(result)
     if data.get("scene") not in (None, sc.name):

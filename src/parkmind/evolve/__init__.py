@@ -7,6 +7,11 @@ certified training suite). It sits above :mod:`parkmind.bench`, whose executors 
 verification, locally or on Ray. See ``docs/knowledge.md``.
 """
 
-from parkmind.evolve.loop import EvolveConfig, EvolveProgress, EvolveSummary, evolve
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.evolve.loop": ("EvolveConfig", "EvolveProgress", "EvolveSummary", "evolve"),
+})
 
 __all__ = ["EvolveConfig", "EvolveProgress", "EvolveSummary", "evolve"]

@@ -9,8 +9,13 @@ method; ``--kb empty`` is zero-shot). The offline loop that evolves a base is
 :mod:`parkmind.evolve`.
 """
 
-from parkmind.knowledge.base import EMPTY, KnowledgeBase, KnowledgeEntry, Provenance
-from parkmind.knowledge.predicates import Predicate
-from parkmind.knowledge.retrieval import Retrieved, match, retrieve
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.knowledge.base": ("EMPTY", "KnowledgeBase", "KnowledgeEntry", "Provenance"),
+    "parkmind.knowledge.predicates": ("Predicate",),
+    "parkmind.knowledge.retrieval": ("Retrieved", "match", "retrieve"),
+})
 
 __all__ = ["EMPTY", "KnowledgeBase", "KnowledgeEntry", "Predicate", "Provenance", "Retrieved", "match", "retrieve"]

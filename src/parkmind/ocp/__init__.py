@@ -8,10 +8,15 @@ rows), ``guess`` (Dubins initial guesses), ``transcription`` (multiple shooting,
 (orchestration, retries), ``result`` (result dataclasses). See docs/ocp.md.
 """
 
-from parkmind.ocp.result import STATUSES, SegmentDiagnostics, SegmentResult, TryRecord, Violation
-from parkmind.ocp.segment import D_SAFE, CostWeights, SegmentOptions, solve_segment
-from parkmind.ocp.solvers import CasadiSolver, Ipopt
-from parkmind.ocp.transcription import MultipleShooting
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.ocp.result": ("STATUSES", "SegmentDiagnostics", "SegmentResult", "TryRecord", "Violation"),
+    "parkmind.ocp.segment": ("D_SAFE", "CostWeights", "SegmentOptions", "solve_segment"),
+    "parkmind.ocp.solvers": ("CasadiSolver", "Ipopt"),
+    "parkmind.ocp.transcription": ("MultipleShooting",),
+})
 
 __all__ = [
     "D_SAFE",

@@ -9,8 +9,13 @@ Planners (:data:`PLANNERS`): ``se-llm-ocp`` (the paper's method, default), ``hyb
 ``smc-ocp`` (Hybrid A* anchors + sequential segment OCPs). See docs/planners.md.
 """
 
-from parkmind.planning.interface import DEFAULT_BUDGET, STATUSES, Budget, Planner, PlannerResult
-from parkmind.planning.registry import DEFAULT_PLANNER, PLANNERS, make_planner
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.planning.interface": ("DEFAULT_BUDGET", "STATUSES", "Budget", "Planner", "PlannerResult"),
+    "parkmind.planning.registry": ("DEFAULT_PLANNER", "PLANNERS", "make_planner"),
+})
 
 __all__ = [
     "DEFAULT_BUDGET",

@@ -7,11 +7,22 @@
 See docs/hybrid-astar.md for the design, the constants and what the paper leaves open.
 """
 
-from parkmind.search.assemble import gear_grounded_segments
-from parkmind.search.hybrid_astar import plan_hybrid_astar
-from parkmind.search.options import HybridAStarOptions, HybridAStarResult
-from parkmind.search.pieces import Piece
-from parkmind.search.reeds_shepp import OmplReedsShepp, RSPath, RSSegment, reeds_shepp_length, reeds_shepp_path
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.search.assemble": ("gear_grounded_segments",),
+    "parkmind.search.hybrid_astar": ("plan_hybrid_astar",),
+    "parkmind.search.options": ("HybridAStarOptions", "HybridAStarResult"),
+    "parkmind.search.pieces": ("Piece",),
+    "parkmind.search.reeds_shepp": (
+        "OmplReedsShepp",
+        "RSPath",
+        "RSSegment",
+        "reeds_shepp_length",
+        "reeds_shepp_path",
+    ),
+})
 
 __all__ = [
     "HybridAStarOptions",

@@ -4,10 +4,15 @@ Figures are plain :class:`matplotlib.figure.Figure` objects on the Agg canvas (n
 display). Every function returns the Figure; pass ``path=`` to also write PNG/SVG/PDF.
 """
 
-from parkmind.viz.animation import animate_simulation
-from parkmind.viz.scene_plot import render_scene, scene_png_bytes
-from parkmind.viz.simulation_plot import render_simulation
-from parkmind.viz.trajectory_plot import motion_direction, render_trajectory, trajectory_png_bytes
+from parkmind.lazy import lazy_exports
+
+# PEP 562: each name is imported from its module on first use, so importing the package is cheap
+__getattr__, __dir__ = lazy_exports(__name__, {
+    "parkmind.viz.animation": ("animate_simulation",),
+    "parkmind.viz.scene_plot": ("render_scene", "scene_png_bytes"),
+    "parkmind.viz.simulation_plot": ("render_simulation",),
+    "parkmind.viz.trajectory_plot": ("motion_direction", "render_trajectory", "trajectory_png_bytes"),
+})
 
 __all__ = [
     "animate_simulation",
