@@ -19,7 +19,9 @@ def error_text(exc: BaseException) -> str:
             text += f" (-> {exc.filename2})"
     else:
         text = str(exc).strip() or type(exc).__name__
-    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
+    from parkmind.redact import redact_text  # errors.py is imported by everything: keep it light
+
+    return redact_text("; ".join(part.strip() for part in text.splitlines() if part.strip()))
 
 
 class ParkmindError(Exception):

@@ -94,3 +94,10 @@ def test_plan_with_a_baseline_planner_writes_the_common_json(tmp_path):
     assert data["metrics"]["terminal_position_error"] is None  # HA*: not applicable (Table I dash)
     res = runner.invoke(app, ["plan", "angled-01", "--planner", "nonesuch"])
     assert res.exit_code == 2 and "unknown planner" in res.output
+
+
+def test_help_texts_keep_units_and_brackets():
+    """Help is plain text: Rich markup would eat [s], [m] and [x, y, theta]."""
+    plan_help = runner.invoke(app, ["plan", "--help"]).output
+    assert "budget [s]" in " ".join(plan_help.split())
+    assert "[x, y, theta]" in runner.invoke(app, ["solve", "--help"]).output

@@ -104,3 +104,16 @@ def test_a_hopeless_whole_task_ocp_stops_within_its_budget():
     res = make_planner("direct-ocp").plan(scene, budget=budget)
     assert res.status == "budget_exhausted" and "budget" in res.message
     assert res.timing["total"] < budget + DEADLINE_GRACE + SLACK
+
+
+def test_a_hard_scene_on_a_tight_budget_ends_in_time_with_its_result():
+    """The geometric decider's scene model, its searches and the OCPs all stop at the deadline."""
+    from parkmind.planning.request import PlanRequest, plan_scene
+
+    budget = 2.0
+    t0 = time.perf_counter()
+    outcome = plan_scene(load_scene("dead-end-03"), PlanRequest(budget=budget, knowledge="empty"))
+    elapsed = time.perf_counter() - t0
+    assert elapsed < budget + SLACK, elapsed
+    assert outcome.data["status"] == "budget_exhausted" and "time budget exhausted" in outcome.data["message"]
+    assert outcome.data["attempts"]  # the attempt made is recorded

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
+from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
 
 RECORDS_FILE = "records.jsonl"
@@ -101,7 +102,7 @@ class RecordWriter:
         self.written = 0
 
     def append(self, record: dict) -> None:
-        line = json.dumps(record, allow_nan=False, separators=(",", ":"), ensure_ascii=False) + "\n"
+        line = redact_text(json.dumps(record, allow_nan=False, separators=(",", ":"), ensure_ascii=False)) + "\n"
         self._fh.write(line.encode("utf-8"))
         self._fh.flush()
         os.fsync(self._fh.fileno())

@@ -22,6 +22,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from parkmind.redact import redact_text
 from parkmind.bench import tables as T
 from parkmind.bench.records import RECORDS_FILE, read_records
 from parkmind.errors import ConfigError, ParkmindError
@@ -270,5 +271,5 @@ def build_outputs(out: str | Path, *, figures: bool = True) -> Outputs:
                 path.write_bytes(png)
                 written.append(path)
     report = out / REPORT_FILE
-    report.write_text(render_html(records, manifest, pngs, truncated=rf.truncated), encoding="utf-8")
+    report.write_text(redact_text(render_html(records, manifest, pngs, truncated=rf.truncated)), encoding="utf-8")
     return Outputs(md, cs, report, tuple(written), len(records), rf.truncated, md2, cs2)

@@ -42,6 +42,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Iterable
 
+from parkmind.redact import redact_text
 from parkmind.bench.tasks import ABLATIONS, DECIDER_PLANNERS
 
 # planner -> (label, position) in the paper's row order
@@ -419,6 +420,6 @@ def _write_pair(out: str | Path, stem: str, md_text: str, csv_text: str) -> tupl
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     md, cs = out / f"{stem}.md", out / f"{stem}.csv"
-    md.write_text(md_text, encoding="utf-8")
-    cs.write_text(csv_text, encoding="utf-8")
+    md.write_text(redact_text(md_text), encoding="utf-8")
+    cs.write_text(redact_text(csv_text), encoding="utf-8")
     return md, cs

@@ -73,6 +73,8 @@ class DeciderSpec:
     model: str | None = None
     image: bool = True
     transcript: str | None = None
+    timeout: float | None = None  # [s] per LLM request (openai); None: the decider's default
+    retries: int | None = None  # [-] retries of an LLM server fault (openai); None: the default
 
     @property
     def deterministic(self) -> bool:
@@ -246,7 +248,7 @@ def build_planner(task: RunTask):
         if transcript.is_dir():
             transcript = transcript / transcript_name(task.scene_id, task.run_index, task.ablation)
     decider = make_decider(spec.name, base_url=spec.base_url, model=spec.model, image=spec.image,
-                           record=record, transcript=transcript)
+                           record=record, transcript=transcript, timeout=spec.timeout, retries=spec.retries)
     return make_planner(task.planner, decider=decider, options=options, knowledge=knowledge)
 
 

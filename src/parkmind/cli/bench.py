@@ -86,6 +86,11 @@ def bench_command(
     transcript: Optional[Path] = typer.Option(None, "--transcript",
                                               help="--decider replay: one transcript, or the transcripts/ folder of "
                                                    "an earlier openai benchmark."),
+    llm_timeout: Optional[float] = typer.Option(None, "--llm-timeout", min=0.001,
+                                                help="Timeout of one LLM request in seconds (--decider openai; default "
+                                                     "60, cut to the time left)."),
+    llm_retries: Optional[int] = typer.Option(None, "--llm-retries", min=0,
+                                              help="Retries of an LLM server fault (--decider openai; default 3)."),
     runs: int = typer.Option(3, "--runs", min=1, help="Runs per scene for a stochastic decider (openai)."),
     attempts: int = typer.Option(3, "--attempts", min=1, help="Planning attempts per se-llm-ocp run."),
     kb: str = typer.Option("shipped", "--kb", help="Knowledge base fixed for the benchmark: a JSON file, `shipped` "
@@ -117,7 +122,8 @@ def bench_command(
     config = BenchConfig(
         suite=suite, planners=_names(planners), ablations=_names(ablations),
         decider=DeciderSpec(decider, base_url=base_url, model=model, image=image,
-                            transcript=None if transcript is None else str(transcript)),
+                            transcript=None if transcript is None else str(transcript),
+                            timeout=llm_timeout, retries=llm_retries),
         runs=runs, simulate=simulate, budget=budget, attempts=attempts, kb=kb)
     config.check()
     ex = make_executor(executor, workers=workers, address=ray_address, fresh_workers=fresh_workers)

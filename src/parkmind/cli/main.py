@@ -54,7 +54,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_show_locals=False,
     context_settings={"help_option_names": ["-h", "--help"]},
-    rich_markup_mode=None,  # plain click help: rendering it with rich costs more than the rest of start-up
+    rich_markup_mode=None,  # plain click help: faster, and units such as [s] and [x, y, theta] are not markup
 )
 
 

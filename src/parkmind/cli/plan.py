@@ -34,6 +34,10 @@ def plan_command(
                                                    "ships with parkmind, default) or `empty` (zero-shot)."),
     record: Optional[Path] = typer.Option(None, "--record", help="Write the LLM transcript (JSONL) here."),
     transcript: Optional[Path] = typer.Option(None, "--transcript", help="Transcript to replay (--decider replay)."),
+    llm_timeout: float = typer.Option(60.0, "--llm-timeout", min=0.001,
+                                      help="Timeout of one LLM request in seconds (--decider openai; cut to the time left)."),
+    llm_retries: int = typer.Option(3, "--llm-retries", min=0,
+                                    help="Retries of an LLM server fault (--decider openai; each within the budget)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
     png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
     simulate: bool = typer.Option(False, "--simulate", help="Execute the final trajectory in closed loop (Stanley-PID)."),
@@ -43,26 +47,28 @@ def plan_command(
     from parkmind.errors import ConfigError
     from parkmind.io import load_scene, write_result_json
     from parkmind.planning.request import PlanRequest, plan_scene
+    from parkmind.redact import redact_text
 
     if gif is not None and not simulate:
         raise ConfigError("--gif animates the closed-loop run; add --simulate")
     sc = load_scene(scene)
     request = PlanRequest(planner=planner, budget=budget, decider=decider, base_url=base_url, model=model, image=image,
                           attempts=attempts, feedback=feedback, soft_constraints=soft_constraints, knowledge=kb,
-                          simulate=simulate, record=record, transcript=transcript)
+                          simulate=simulate, record=record, transcript=transcript, llm_timeout=llm_timeout,
+                          llm_retries=llm_retries)
     outcome = plan_scene(sc, request)
     if outcome.online is not None:
         result = outcome.online
         for a in result.attempts:
             res = a.result
             what = res.message if res is not None else a.proposal.error
-            typer.echo(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}")
+            typer.echo(redact_text(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}"))
         typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {result.decider.get('name')} in "
                    f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
     else:
         result = outcome.baseline
-        typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with {planner}: {result.message} "
-                   f"({result.timing.get('total', 0.0):.2f} s)")
+        typer.echo(redact_text(f"{'OK' if result.success else 'FAILED'}: {sc.name} with {planner}: {result.message} "
+                               f"({result.timing.get('total', 0.0):.2f} s)"))
     if simulate:
         from parkmind.cli.simulate import summary_lines
 

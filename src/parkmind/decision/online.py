@@ -25,13 +25,15 @@ from __future__ import annotations
 
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
+from parkmind.deadline import Deadline, deadline_scope
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.evidence import describe_evidence, evidence_from_proposal, evidence_from_result
 from parkmind.errors import ConfigError, ParkmindError
 from parkmind.knowledge.base import EMPTY, KnowledgeBase
+from parkmind.ocp.budgeted import budgeted
 from parkmind.ocp.sequential import PlanOptions, PlanResult, solve_plan
 from parkmind.plan.schema import plan_to_dict
 from parkmind.scene.scene import Scene
@@ -46,7 +48,7 @@ class OnlineOptions:
     max_attempts: int = MAX_ATTEMPTS
     feedback: bool = True  # False: the "w/o failure feedback" ablation
     plan: PlanOptions = field(default_factory=PlanOptions)
-    time_budget: float | None = None  # [s] no new attempt starts after this much wall time
+    time_budget: float | None = None  # [s] the run's deadline (parkmind.deadline): every layer stops at it
 
     def __post_init__(self) -> None:
         if not isinstance(self.max_attempts, int) or self.max_attempts < 1:
@@ -96,13 +98,25 @@ class OnlineResult:
     that was solved (None if no attempt produced a plan)."""
 
     success: bool
-    status: str  # "validated" or "attempts_exhausted" / "time_budget_exhausted"
+    status: str  # "validated" or "attempts_exhausted" / "budget_exhausted"
     decider: dict
     knowledge_version: str
     attempts: tuple[AttemptRecord, ...]
     final: PlanResult | None
     timing: dict[str, float]
     retrieved: tuple = ()  # the knowledge.retrieval.Retrieved entries every decision step received
+
+    @property
+    def message(self) -> str:
+        """One line: the final result's message, else the last proposal's error; with the
+        number of attempts when the time budget ran out."""
+        if self.final is not None:
+            text = self.final.message
+        else:
+            text = self.attempts[-1].proposal.error if self.attempts else "no attempt was made"
+        if self.status == "budget_exhausted" and not self.success:
+            text = f"time budget exhausted after {len(self.attempts)} attempt(s); {text}"
+        return text or self.status
 
     def to_dict(self, scene: Scene) -> dict:
         """The result JSON of ``parkmind plan``: the low-level result of ``final`` (or nulls)
@@ -116,7 +130,7 @@ class OnlineResult:
         d.update({
             "success": self.success,
             "status": self.status if not self.success else "validated",
-            "message": self.final.message if self.final is not None else self.attempts[-1].proposal.error,
+            "message": self.message,
             "planner": "se-llm-ocp",
             "decider": self.decider,
             "knowledge_version": self.knowledge_version,
@@ -152,7 +166,19 @@ def _segment_event(scene: Scene, attempt: int, count: int, res) -> dict:
 def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOptions(),
                knowledge: KnowledgeBase = EMPTY, *, progress: Callable[[dict], None] | None = None) -> OnlineResult:
     """Plan ``scene`` with ``decider`` in at most ``options.max_attempts`` attempts; ``progress``
-    receives the events of the module docstring."""
+    receives the events of the module docstring.
+
+    ``options.time_budget`` (and any enclosing :func:`parkmind.deadline.deadline_scope`) is a
+    deadline: the decider, the segment OCPs (IPOPT made deadline-aware), the feedback step and
+    each LLM request stop at it; the run then ends with the status ``budget_exhausted`` and keeps
+    every attempt made so far (the last solved result as ``final``)."""
+    with deadline_scope(Deadline.after(options.time_budget)) as deadline:
+        return _run_online(scene, decider, replace(options, plan=budgeted(options.plan)), knowledge, progress,
+                           deadline)
+
+
+def _run_online(scene: Scene, decider: Decider, options: OnlineOptions, knowledge: KnowledgeBase,
+                progress: Callable[[dict], None] | None, deadline: Deadline) -> OnlineResult:
     emit = progress if progress is not None else (lambda event: None)
     t_start = time.perf_counter()
     entries = knowledge.retrieve(scene)
@@ -161,8 +187,8 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
     final: PlanResult | None = None
     status = "attempts_exhausted"
     for k in range(options.max_attempts):
-        if options.time_budget is not None and k > 0 and time.perf_counter() - t_start > options.time_budget:
-            status = "time_budget_exhausted"
+        if deadline.expired():
+            status = "budget_exhausted"
             break
         ctx = DecisionContext(attempt=k, max_attempts=options.max_attempts, knowledge=entries,
                               history=tuple(history), feedback_enabled=options.feedback)
@@ -197,7 +223,7 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
         evidence = (evidence_from_result(k, result, scene) if result is not None
                     else evidence_from_proposal(k, proposal))
         t2 = time.perf_counter()
-        last = k == options.max_attempts - 1
+        last = k == options.max_attempts - 1 or deadline.expired()
         feedback = None if (last or not options.feedback) else _safe_feedback(decider, scene, evidence, ctx)
         t_fb = time.perf_counter() - t2
         attempts.append(AttemptRecord(k, proposal, result, evidence, feedback,
@@ -208,6 +234,9 @@ def run_online(scene: Scene, decider: Decider, options: OnlineOptions = OnlineOp
               "feedback": None if feedback is None else feedback.text})
         plan_dict = None if proposal.plan is None else plan_to_dict(proposal.plan, scene)
         history.append((plan_dict, feedback))
+        if deadline.expired():
+            status = "budget_exhausted"
+            break
     total = time.perf_counter() - t_start
     timing = {
         "total": total,

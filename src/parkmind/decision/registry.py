@@ -20,9 +20,13 @@ def make_decider(
     image: bool = True,
     record: str | Path | None = None,
     transcript: str | Path | None = None,
+    timeout: float | None = None,
+    retries: int | None = None,
 ) -> Decider:
     """Build a decider. ``record`` is where the ``openai`` decider writes its transcript;
-    ``transcript`` is what ``replay`` reads. The API key comes from the environment only."""
+    ``transcript`` is what ``replay`` reads; ``timeout`` [s] per LLM request and ``retries`` of a
+    server fault (``openai``; defaults of :class:`~parkmind.decision.llm.OpenAIDecider`; both are
+    also cut to the planning deadline). The API key comes from the environment only."""
     if name == "geometric":
         from parkmind.decision.geometric import GeometricDecider
 
@@ -32,7 +36,8 @@ def make_decider(
             raise ConfigError("--decider openai needs --base-url (e.g. http://localhost:11434/v1) and --model")
         from parkmind.decision.llm import OpenAIDecider
 
-        return OpenAIDecider(base_url, model, image=image, transcript=record)
+        kwargs = {k: v for k, v in (("timeout", timeout), ("max_retries", retries)) if v is not None}
+        return OpenAIDecider(base_url, model, image=image, transcript=record, **kwargs)
     if name == "replay":
         if transcript is None:
             raise ConfigError("--decider replay needs --transcript FILE (written by --record)")

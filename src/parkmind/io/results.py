@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
 from parkmind.plan.schema import parse_plan
 from parkmind.plan.types import ManeuverPlan
@@ -40,8 +41,8 @@ def json_ready(value: Any) -> Any:
 
 
 def dumps_result(data: dict) -> str:
-    """Strict JSON text of a result dict (NaN/inf -> null)."""
-    return json.dumps(json_ready(data), indent=1, allow_nan=False)
+    """Strict JSON text of a result dict (NaN/inf -> null), redacted (:mod:`parkmind.redact`)."""
+    return redact_text(json.dumps(json_ready(data), indent=1, allow_nan=False))
 
 
 def write_result_json(data: dict, path: str | os.PathLike) -> Path:

@@ -17,6 +17,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from parkmind.deadline import current_deadline
 from parkmind.errors import SolverError
 from parkmind.geometry.footprint import body_corners, footprint, footprint_corners
 from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_per_knot
@@ -357,7 +358,9 @@ def solve_segment(
     start = _fresh_start(scene, x_init, cands, 0, n0, 1.0, False, cands[0].label, options)
     attempts: list[_Try] = []
     spent = 0.0
-    while start is not None and len(attempts) < options.max_tries and spent < options.time_budget:
+    deadline = current_deadline()
+    while (start is not None and len(attempts) < options.max_tries and spent < options.time_budget
+           and not (attempts and deadline.expired())):
         cand = cands[start.cand]
         att = _solve(scene, x_init, seg, cand, start, float(cand.poses[-1, 2]), options, transcription, solver)
         attempts.append(att)

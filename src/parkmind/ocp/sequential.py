@@ -38,6 +38,7 @@ from typing import Callable
 
 import numpy as np
 
+from parkmind.deadline import current_deadline
 from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_errors, terminal_region_dict
 from parkmind.ocp.joint import solve_chain
 from parkmind.ocp.result import SegmentResult
@@ -81,7 +82,9 @@ class PlanResult:
 
     ``status``: ``validated`` (success), ``segment_failed`` (a segment OCP did not solve; see
     ``failed_segment`` and its diagnostics), ``validation_failed`` (all segments solved, the
-    validator rejected the assembled trajectory).
+    validator rejected the assembled trajectory), ``budget_exhausted`` (the planning deadline,
+    :mod:`parkmind.deadline`, passed before every segment was solved: ``segments`` holds those
+    solved so far, ``trajectory`` their partial concatenation).
     """
 
     success: bool
@@ -100,7 +103,11 @@ class PlanResult:
     @property
     def message(self) -> str:
         if self.success:
-            return f"validated: {len(self.segments)} segment(s), {self.trajectory.duration:.1f} s"
+            return (f"validated: {len(self.segments)} segment(s) planned in {self.timing.get('total', 0.0):.1f} s "
+                    f"(trajectory duration {self.trajectory.duration:.1f} s)")
+        if self.status == "budget_exhausted":
+            return (f"time budget exhausted after {len(self.segments)} of {len(self.grounded)} segment(s); "
+                    "give a larger --budget")
         if self.status == "segment_failed":
             seg = self.segments[-1]
             return f"segment {self.failed_segment} failed ({seg.status}): {seg.diagnostics.summary}"
@@ -173,6 +180,8 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
         nonlocal solver_time
         records = []
         for m in range(1, min(options.joint_depth, i) + 1):
+            if records and current_deadline().expired():
+                break
             chain, record = solve_chain(scene, starts[i - m], grounded[i - m : i + 1], results[i - m : i],
                                         options.segment, transcription=options.transcription, solver=options.solver)
             solver_time += record.solve_time
@@ -186,11 +195,16 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
                        summary=d.summary + "".join(f"; then {r.reason}: {r.status}" for r in records))
         return replace(failed, diagnostics=diag)
 
+    deadline = current_deadline()
+    stopped = False
     i = 0
     while i < len(grounded):
+        if results and deadline.expired():
+            stopped = True
+            break
         res = solve(starts[i], grounded[i])
         if (not res.success and options.backtrack and i > 0 and (i - 1) not in backtracked
-                and _off_anchor(results[i - 1], grounded[i - 1])):
+                and not deadline.expired() and _off_anchor(results[i - 1], grounded[i - 1])):
             backtracked.append(i - 1)
             tight = tightened(grounded[i - 1], options.grounding)
             prev = solve(starts[i - 1], tight)
@@ -199,7 +213,8 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
                 if retry.success:  # keep the tightened segment only when it helped
                     grounded[i - 1], results[i - 1], starts[i] = tight, prev, prev.final_state
                     res = retry
-        if not res.success and options.joint_depth > 0 and i > 0 and (i - 1) not in joined:
+        if (not res.success and options.joint_depth > 0 and i > 0 and (i - 1) not in joined
+                and not deadline.expired()):
             joined.append(i - 1)
             res = joint(i, res)
         results.append(res)
@@ -215,6 +230,11 @@ def solve_grounded(scene: Scene, plan: ManeuverPlan, grounded, options: PlanOpti
     failed = next((r.segment for r in results if not r.success), None)
     timing = {"grounding": t_ground, "segments": t_seg, "solver": solver_time}
     bt = tuple(backtracked)
+    if stopped:
+        timing["validation"] = 0.0
+        timing["total"] = t_ground + t_seg
+        return PlanResult(False, "budget_exhausted", plan, grounded, tuple(results), traj, None, None,
+                          timing, failed_segment=len(results), backtracked=bt, joined=tuple(joined))
     if failed is not None:
         timing["validation"] = 0.0
         timing["total"] = t_ground + t_seg

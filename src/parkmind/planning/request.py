@@ -29,6 +29,8 @@ from parkmind.scene.scene import Scene
 from parkmind.trajectory import Trajectory
 
 Progress = Callable[[dict], None]
+LLM_TIMEOUT = 60.0  # [s] default timeout of one LLM request (= OpenAIDecider's)
+LLM_RETRIES = 3  # [-] default retries of an LLM server fault (= OpenAIDecider's)
 
 _BOOLS = ("image", "feedback", "soft_constraints", "simulate")
 _TEXTS = ("planner", "decider", "base_url", "model", "knowledge", "record", "transcript")
@@ -59,6 +61,8 @@ class PlanRequest:
     simulate: bool = False
     record: str | Path | None = None
     transcript: str | Path | None = None
+    llm_timeout: float = LLM_TIMEOUT  # [s] per LLM request (openai decider), cut to the time left
+    llm_retries: int = LLM_RETRIES  # [-] retries of an LLM server fault, each within the time left
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNERS:
@@ -66,6 +70,11 @@ class PlanRequest:
         budget = self.budget
         if isinstance(budget, bool) or not isinstance(budget, (int, float)) or not (math.isfinite(budget) and budget > 0):
             raise ConfigError(f"planning budget must be a finite number of seconds > 0, got {budget!r}")
+        t = self.llm_timeout
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not (math.isfinite(t) and t > 0):
+            raise ConfigError(f"llm_timeout must be a finite number of seconds > 0, got {t!r}")
+        if isinstance(self.llm_retries, bool) or not isinstance(self.llm_retries, int) or self.llm_retries < 0:
+            raise ConfigError(f"llm_retries must be an integer >= 0, got {self.llm_retries!r}")
         if isinstance(self.attempts, bool) or not isinstance(self.attempts, int) or self.attempts < 1:
             raise ConfigError(f"attempts must be an integer >= 1, got {self.attempts!r}")
         for name in _BOOLS:
@@ -138,7 +147,8 @@ def plan_scene(scene: Scene, request: PlanRequest = PlanRequest(), knowledge: Kn
         outcome = PlanOutcome(request, data, result.success, result.trajectory, tuple(result.grounded), baseline=result)
     else:
         decider = make_decider(request.decider, base_url=request.base_url, model=request.model, image=request.image,
-                               record=request.record, transcript=request.transcript)
+                               record=request.record, transcript=request.transcript,
+                               timeout=request.llm_timeout, retries=request.llm_retries)
         options = OnlineOptions(max_attempts=request.attempts, feedback=request.feedback, time_budget=request.budget,
                                 plan=PlanOptions(grounding=GroundingParams(soft_constraints=request.soft_constraints)))
         if knowledge is None:

@@ -63,7 +63,7 @@ def result_from_online(name: str, scene: Scene, online: OnlineResult, budget: Bu
     """The :class:`PlannerResult` of an online run (keys of ``OnlineResult.to_dict``)."""
     final = online.final
     status = "validated" if online.success else online.status
-    if not online.success and (online.status == "time_budget_exhausted" or budget.exhausted):
+    if not online.success and (online.status == "budget_exhausted" or budget.exhausted):
         status = "budget_exhausted"
     if final is not None:
         message = final.message

@@ -29,6 +29,7 @@ from multiprocessing.connection import wait
 from pathlib import Path
 from typing import Any, Callable
 
+from parkmind.redact import redact, redact_text
 from parkmind.errors import ConfigError
 from parkmind.io import scene_to_json
 from parkmind.io.results import json_ready
@@ -311,21 +312,22 @@ class RunManager:
 
     def _add_event(self, run: Run, event: dict) -> None:
         with run.lock:
-            event = {"seq": len(run.events), **json_ready(event)}  # strict JSON: NaN/inf become null
+            event = redact({"seq": len(run.events), **json_ready(event)})  # strict JSON: NaN/inf become null
             run.events.append(event)
             with (run.folder / "events.jsonl").open("a", encoding="utf-8") as f:
                 f.write(json.dumps(event, allow_nan=False, default=str) + "\n")
 
     def _write_result(self, run: Run, text: str) -> None:
+        text = redact_text(text)
         (run.folder / "result.json").write_text(text, encoding="utf-8")
         data = json.loads(text)
         run.success, run.status, run.message = bool(data.get("success")), data.get("status"), data.get("message")
 
     def _finish(self, run: Run, state: str, *, error: str | None = None) -> None:
         """Final state (caller holds ``run.lock``): record it, add the closing event, save."""
-        run.state, run.finished, run.error = state, _now(), error
+        run.state, run.finished, run.error = state, _now(), None if error is None else redact_text(error)
         event = {"seq": len(run.events), "event": "finished", "state": state, "success": run.success,
-                 "status": run.status, "message": run.message, "error": error}
+                 "status": run.status, "message": run.message, "error": run.error}
         run.events.append(event)
         with (run.folder / "events.jsonl").open("a", encoding="utf-8") as f:
             f.write(json.dumps(event, allow_nan=False, default=str) + "\n")

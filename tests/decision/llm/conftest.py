@@ -3,7 +3,8 @@
 ``ScriptedServer`` is a stdlib ``ThreadingHTTPServer`` in a daemon thread, bound to an ephemeral
 port. Each POST to ``/v1/chat/completions`` records the request (path, headers, JSON body) and
 answers with the next scripted :class:`Reply` (a chat.completion JSON body by default; HTTP
-errors, a body that is not JSON, a body cut off before its Content-Length, or a hang). An empty
+errors, a body that is not JSON, a body cut off before its Content-Length, or a hang; a hostile
+server: the text ``{{bearer}}`` anywhere in a body is replaced by the request's bearer token). An empty
 script answers 599 so that a test that sends more requests than it scripted fails loudly.
 """
 
@@ -80,6 +81,8 @@ class ScriptedServer:
                     return
                 data = reply.body if isinstance(reply.body, bytes) else (
                     reply.body.encode() if isinstance(reply.body, str) else json.dumps(reply.body).encode())
+                token = server.requests[-1]["headers"].get("authorization", "").removeprefix("Bearer ")
+                data = data.replace(b"{{bearer}}", json.dumps(token)[1:-1].encode())
                 self.send_response(reply.status)
                 self.send_header("Content-Type", "application/json")
                 length = len(data) + (400 if reply.action == "truncate" else 0)

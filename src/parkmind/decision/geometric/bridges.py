@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from parkmind.deadline import current_deadline
 from parkmind.decision.geometric.candidates import Candidate, CandidateBuilder, arc_poses
 from parkmind.decision.geometric.graph import rs_distance
 from parkmind.decision.geometric.reach import FreeSpace
@@ -69,6 +70,7 @@ def rs_bridges(builder: CandidateBuilder, free: FreeSpace, sources: list[np.ndar
     dist = np.array([rs_distance(src[i], dst[j][None], r_min)[0] for i, j in pairs])
     out: list[Candidate] = []
     for k in np.argsort(dist, kind="stable")[:max_pairs]:
+        current_deadline().check("the geometric decider's Reeds-Shepp bridges")
         i, j = pairs[int(k)]
         if not math.isfinite(dist[k]) or dist[k] < 1e-6:
             continue

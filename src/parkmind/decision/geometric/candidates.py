@@ -32,6 +32,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from parkmind.deadline import current_deadline
 from parkmind.decision.geometric.options import GeometricOptions
 from parkmind.decision.geometric.reach import FreeSpace
 from parkmind.scene.pose import wrap_angle
@@ -217,6 +218,7 @@ class CandidateBuilder:
         # curvatures whose arcs are exactly the segment OCP's Dubins guesses (radius factors x R_min)
         swing_kappas = [0.0] + [sgn * self.kmax / f for f in o.radius_factors[:2] for sgn in (1.0, -1.0)]
         for level in range(2, depth + 1):
+            current_deadline().check("the geometric decider's staging-pose trees")
             if not frontier:
                 break
             # the beam: the poses closest to the other end of the task (``rank``, greedy) for a

@@ -25,6 +25,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from parkmind.deadline import Deadline, current_deadline, deadline_scope
 from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
@@ -127,12 +128,15 @@ class GeometricDecider(Decider):
 
         to_start = towards(scene.start.as_array(), from_start)
         to_goal = towards(scene.goal.as_array(), ground)
+        deadline = current_deadline()
+        deadline.check("the geometric decider's free-space model")
         goal_side = builder.tree(scene.goal.as_array(), "goal", depth=o.swing_depth, rank=to_start)
         start_side = builder.tree(scene.start.as_array(), "start", depth=o.start_depth, rank=to_goal)
         open_area = builder.open_area()
         # gear-change poses of collision-free Reeds-Shepp maneuvers between the two sides
         sources = [scene.start.as_array()] + [c.array for c in start_side + open_area]
         targets = [scene.goal.as_array()] + [c.array for c in goal_side]
+        deadline.check("the geometric decider's staging poses")
         bridge = rs_bridges(builder, free, sources, targets, o.edge_margin, o.bridge_pairs, o.swing_margin)
         connector = Connector(free, o.radius_factors, o.sample_spacing, o.hermite)
         # multi-point turns: chains of stops out of either end that join the other side
@@ -166,6 +170,7 @@ class GeometricDecider(Decider):
         else:
             axis = chord / np.hypot(*chord)
         cache = EdgeCache(connector)
+        deadline.check("the geometric decider's multi-point turns")
         graph, counts = graph_with(turns_with(o.maneuver_extend))
         escalated = False
         if o.maneuver_budget > 0 and o.maneuver_goal_extend > o.maneuver_extend:
@@ -202,7 +207,7 @@ class GeometricDecider(Decider):
         plan, tried, planner = None, [], None
         for back in (backward, not backward):
             planner = Planner(graph, cache, o, constraints, penalties, axis, back, from_start)
-            plan, stats = planner.search(deadline=time.perf_counter() + o.time_budget)
+            plan, stats = planner.search(deadline=current_deadline().within(o.time_budget).at)
             tried.append(f"search {'from the goal' if back else 'from the start'}"
                          f"{' for the sequence ' + _letters(constraints.sequence) if constraints.sequence else ''}: "
                          f"{stats.status}, "
@@ -216,22 +221,23 @@ class GeometricDecider(Decider):
         t0 = time.perf_counter()
         try:
             rules = read_rules(tuple(context.knowledge), self.options)
-            m = self.model(scene, rules.options)
+            m = self.model(scene, rules.options)  # bounded by the planning deadline only
             o = m.options
             rev = Reviser(scene, m.free, o, m.connector).revision(context)
             graph = m.graph.with_nodes(rev.extra) if rev.extra else m.graph
             plan, tried = None, []
-            for sequence in rules.constraints.sequences_first:  # knowledge: these gear sequences first
-                constrained = replace(rules.constraints, sequence=sequence)
-                plan, notes, planner = self._cheapest(graph, m.cache, constrained, rev.penalties, m.side_axis,
-                                                      m.from_start, o)
-                tried += notes
-                if plan is not None:
-                    break
-            if plan is None:
-                plan, notes, planner = self._cheapest(graph, m.cache, rules.constraints, rev.penalties, m.side_axis,
-                                                      m.from_start, o)
-                tried += notes
+            with deadline_scope(Deadline.after(o.time_budget)):  # all searches of this proposal together
+                for sequence in rules.constraints.sequences_first:  # knowledge: these gear sequences first
+                    constrained = replace(rules.constraints, sequence=sequence)
+                    plan, notes, planner = self._cheapest(graph, m.cache, constrained, rev.penalties, m.side_axis,
+                                                          m.from_start, o)
+                    tried += notes
+                    if plan is not None:
+                        break
+                if plan is None:
+                    plan, notes, planner = self._cheapest(graph, m.cache, rules.constraints, rev.penalties, m.side_axis,
+                                                          m.from_start, o)
+                    tried += notes
         except ParkmindError as exc:
             return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
         notes = [f"candidates: {len(m.graph) - 2} staging poses (goal side {m.counts['goal']}, start side "

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from parkmind.deadline import current_deadline
 from parkmind.decision.geometric.candidates import BACKOFF, Candidate, CandidateBuilder, arc_poses
 from parkmind.decision.geometric.graph import rs_distance
 from parkmind.decision.geometric.heuristic import GoalDistance
@@ -61,6 +62,7 @@ MIN_MOVE = 0.30  # [m] shorter moves are not stops (fragile)
 STEP = 0.15  # [m] footprint sampling along a move (the stops are this precise)
 STRAIGHTS = (0.0, 1.5, 3.5)  # [m] a move may start with a straight of this length, then the arc
 JOIN_SLACK = 2.0  # [m] see ManeuverSearch.grow(join_expanded=False)
+DEADLINE_EVERY = 4  # [-] expansions between two looks at the planning deadline
 
 
 @dataclass
@@ -202,6 +204,8 @@ class ManeuverSearch:
                and (expansions < budget or (not t.joined and expansions < extended))):
             _, i = heapq.heappop(heap)
             expansions += 1
+            if expansions % DEADLINE_EVERY == 0:
+                current_deadline().check("the geometric decider's multi-point turn search")
             if i != 0 and (join_expanded or hs[i] <= best_h + JOIN_SLACK):
                 k = self._joins(t.poses[i], t.gear[i], targets)
                 if k is not None:

@@ -37,6 +37,7 @@ import math
 
 import numpy as np
 
+from parkmind.deadline import current_deadline
 from parkmind.decision.geometric.candidates import Candidate, CandidateBuilder, arc_poses
 from parkmind.scene.pose import wrap_angle
 
@@ -148,6 +149,7 @@ class PocketSearch:
         self.exit_moves: dict[int, tuple] = {}
         frontier = [0]
         for depth in range(1, self.o.pocket_depth + 1):
+            current_deadline().check("the geometric decider's pocket search")
             nxt = []
             for i in frontier:
                 pose, _, g, _, _ = nodes[i]

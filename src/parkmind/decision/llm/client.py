@@ -12,6 +12,10 @@ itself, with exponential backoff (:class:`RetryPolicy`):
   400 about the request). A 400/422 that names ``response_format`` / ``json_schema`` gets
   ``error_kind="unsupported_response_format"`` so that the decider can fall back.
 
+Every try and every backoff fit the time left before the active planning deadline
+(:mod:`parkmind.deadline`): a try's timeout is ``min(timeout, time left)``, and no try or wait
+starts once it would end after the deadline (``error_kind="budget_exhausted"``).
+
 Whatever the reply *says* is not judged here (see :mod:`parkmind.decision.llm.reply`).
 The API key lives only inside the ``openai`` client object; error texts are scrubbed of it.
 """
@@ -26,8 +30,11 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 from urllib.parse import urlsplit, urlunsplit
 
-from parkmind.decision.llm.transcript import REDACTED, canonical_request, request_hash
+from parkmind.deadline import current_deadline
+from parkmind.decision.llm.transcript import canonical_request, request_hash
+from parkmind.redact import redact_text, register_secret
 
+MIN_TRY_TIME = 0.05  # [s] no request is sent with less time than this left before the deadline
 RETRYABLE_STATUS = frozenset({408, 409, 429})  # plus every status >= 500
 _RESPONSE_FORMAT = re.compile(r"response_format|json_schema|structured output|guided_json|grammar", re.IGNORECASE)
 _IMAGE = re.compile(r"image|vision|multimodal|multi-modal", re.IGNORECASE)
@@ -88,7 +95,8 @@ class ChatRequest:
 class ChatOutcome:
     """What one exchange produced. ``error`` is set (and ``content`` None) when no reply arrived;
     ``error_kind``: ``server_error`` (retries exhausted), ``http_error``, ``auth_error``,
-    ``unsupported_response_format``, ``replay_miss``."""
+    ``unsupported_response_format``, ``replay_miss``, ``budget_exhausted`` (the planning deadline
+    left no time for a (further) try)."""
 
     content: str | None = None
     refusal: str | None = None
@@ -172,19 +180,20 @@ class OpenAIChatClient:
         self.retry = retry
         self._sleep = sleep
         self._secret = api_key
+        register_secret(api_key)
         self._client = openai.OpenAI(base_url=base_url, api_key=api_key, timeout=self.timeout, max_retries=0)
 
     def __repr__(self) -> str:
         return f"OpenAIChatClient(base_url={self.base_url!r}, timeout={self.timeout!r})"
 
     def _scrub(self, text: str) -> str:
-        return text.replace(self._secret, REDACTED) if self._secret and len(self._secret) >= 4 else text
+        return redact_text(text, (self._secret,) if self._secret else ())
 
-    def _classify(self, exc: Exception) -> tuple[bool, str, str, int | None]:
+    def _classify(self, exc: Exception, timeout: float | None = None) -> tuple[bool, str, str, int | None]:
         """``(retryable, message, error_kind, status_code)`` of an exception of the SDK."""
         o = self._openai
         if isinstance(exc, o.APITimeoutError):
-            return True, f"request timed out after {self.timeout:g} s", "server_error", None
+            return True, f"request timed out after {self.timeout if timeout is None else timeout:.3g} s", "server_error", None
         if isinstance(exc, o.APIConnectionError):
             cause = exc.__cause__ or exc.__context__
             why = f"{type(cause).__name__}: {cause}" if cause is not None else str(exc)
@@ -215,14 +224,19 @@ class OpenAIChatClient:
     def complete(self, request: ChatRequest) -> ChatOutcome:
         """Send ``request``; retry server faults per :attr:`retry`; never raises for server trouble."""
         t0 = time.perf_counter()
+        deadline = current_deadline()
         errors: list[str] = []
         last_code = None
         for attempt in range(self.retry.max_retries + 1):
             retry_after = None
+            left = deadline.remaining()
+            if left < MIN_TRY_TIME:
+                return self._out_of_time(t0, attempt, errors, last_code)
+            timeout = min(self.timeout, left)
             try:
-                resp = self._client.chat.completions.create(**request.kwargs())
+                resp = self._client.chat.completions.create(**request.kwargs(), timeout=timeout)
             except Exception as exc:  # noqa: BLE001 - every SDK/transport failure is classified
-                retryable, message, kind, code = self._classify(exc)
+                retryable, message, kind, code = self._classify(exc, timeout)
                 message = self._scrub(message)
                 if not retryable:
                     return ChatOutcome(latency=time.perf_counter() - t0, retries=attempt, error=message,
@@ -247,9 +261,18 @@ class OpenAIChatClient:
                         latency=time.perf_counter() - t0, retries=attempt, retry_errors=tuple(errors),
                     )
             if attempt < self.retry.max_retries:
-                self._sleep(self.retry.delay(attempt, retry_after))
+                pause = self.retry.delay(attempt, retry_after)
+                if pause + MIN_TRY_TIME > deadline.remaining():
+                    return self._out_of_time(t0, attempt + 1, errors, last_code)
+                self._sleep(pause)
         n = self.retry.max_retries
         return ChatOutcome(
             latency=time.perf_counter() - t0, retries=n, error_kind="server_error", status_code=last_code,
             error=f"{errors[-1]}; gave up after {n + 1} tr{'y' if n == 0 else 'ies'}", retry_errors=tuple(errors),
         )
+
+    def _out_of_time(self, t0: float, tries: int, errors: list[str], code: int | None) -> ChatOutcome:
+        last = f"; last error: {errors[-1]}" if errors else ""
+        return ChatOutcome(latency=time.perf_counter() - t0, retries=max(tries - 1, 0), error_kind="budget_exhausted",
+                           status_code=code, retry_errors=tuple(errors),
+                           error=f"time budget exhausted after {tries} tr{'y' if tries == 1 else 'ies'}{last}")

@@ -38,11 +38,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
+from parkmind.redact import MIN_SECRET_CHARS, REDACTED, redact_text
 from parkmind.errors import ParkmindError
 
 TRANSCRIPT_FORMAT = "parkmind.llm-transcript/1"
-REDACTED = "[redacted]"
-MIN_SECRET_CHARS = 8  # [-] shorter "secrets" (placeholders) are not searched for
 _DATA_URI = re.compile(r"^data:([\w.+-]+/[\w.+-]+);base64,(.*)$", re.DOTALL)
 
 
@@ -98,8 +97,10 @@ def canonical_request(model: str, messages: list[dict], response_format: dict | 
 
 
 def request_hash(canonical: dict) -> str:
-    """sha256 hex digest of the canonical JSON of a :func:`canonical_request` dict."""
-    return hashlib.sha256(canonical_json(canonical).encode("utf-8")).hexdigest()
+    """sha256 hex digest of the *redacted* canonical JSON of a :func:`canonical_request` dict
+    (:mod:`parkmind.redact`): the transcript holds the redacted text, so recording and replay
+    hash the same text whether or not a secret was echoed into a request."""
+    return hashlib.sha256(redact_text(canonical_json(canonical)).encode("utf-8")).hexdigest()
 
 
 def record_request_hash(record: dict) -> str:
@@ -128,10 +129,8 @@ class TranscriptWriter:
         return f"TranscriptWriter({str(self.path)!r})"
 
     def _append(self, record: dict) -> None:
-        line = json.dumps(record, sort_keys=True, ensure_ascii=False, allow_nan=False, default=str)
-        for secret in self._secrets:
-            line = line.replace(secret, REDACTED)
-            line = line.replace(json.dumps(secret)[1:-1], REDACTED)
+        line = redact_text(json.dumps(record, sort_keys=True, ensure_ascii=False, allow_nan=False, default=str),
+                           self._secrets)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with self.path.open("a", encoding="utf-8") as fh:
             fh.write(line + "\n")

@@ -23,7 +23,7 @@ from parkmind.decision.llm.client import ChatRequest, OpenAIChatClient, RetryPol
 from parkmind.decision.llm.openai_decider import DEFAULT_TIMEOUT, resolve_api_key
 from parkmind.decision.llm.prompts import load_template
 from parkmind.decision.llm.reply import extract_json, quote, strip_thinking
-from parkmind.decision.llm.transcript import REDACTED
+from parkmind.redact import redact_text, register_secret
 from parkmind.errors import ConfigError, KnowledgeFormatError
 from parkmind.evolve.dossier import as_text
 from parkmind.evolve.revisers.base import KnowledgeReviser, Revision, RevisionRequest
@@ -83,6 +83,7 @@ class OpenAIReviser(KnowledgeReviser):
         self._client = OpenAIChatClient(base_url, key, timeout=float(timeout),
                                         retry=retry if retry is not None else RetryPolicy(max_retries=max_retries))
         self._secret = key
+        register_secret(key)
 
     def __repr__(self) -> str:
         return f"OpenAIReviser(base_url={self._client.base_url!r}, model={self.model!r})"
@@ -92,9 +93,7 @@ class OpenAIReviser(KnowledgeReviser):
                 "base_url": safe_url(self._client.base_url), "api_key_source": self._key_source}
 
     def _scrub(self, text: str | None) -> str | None:
-        if text is None or not self._secret or len(self._secret) < 8:
-            return text
-        return text.replace(self._secret, REDACTED)
+        return None if text is None else redact_text(text, (self._secret,) if self._secret else ())
 
     def revise(self, request: RevisionRequest) -> Revision:
         messages = build_revision_messages(request, self.template)
