@@ -6,8 +6,17 @@ a failure reproduces on any machine with the same command.
 """
 
 import os
+from pathlib import Path
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
+
+
+@pytest.fixture
+def toy_deciders(monkeypatch):
+    """Make ``toy_deciders:<name>`` (tests/decision/toy_deciders.py) importable here and in worker processes."""
+    monkeypatch.syspath_prepend(str(Path(__file__).parent / "decision"))
+    return "toy_deciders"

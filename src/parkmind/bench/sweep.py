@@ -50,8 +50,8 @@ from parkmind.bench.tasks import (
     DeciderSpec,
     RunTask,
     check_ablations,
-    decider_class,
 )
+from parkmind.decision.registry import check_decider, decider_factory, decider_flag
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import EMPTY
 
@@ -96,18 +96,17 @@ class BenchConfig:
         if isinstance(b, bool) or not isinstance(b, (int, float)) or not (math.isfinite(b) and b > 0):
             raise ConfigError(f"budget must be a finite number of seconds > 0, got {b!r}")
         d = self.decider
-        decider_class(d.name)
+        decider_factory(d.name)  # unknown names fail here whatever the planners
         check_ablations(self.ablations)
         if self.ablations and not any(p in DECIDER_PLANNERS for p in self.planners):
             raise ConfigError(f"ablations apply to {', '.join(DECIDER_PLANNERS)} only; add it to --planners")
         if "no-knowledge" in self.ablations and self.kb in (None, "empty"):
             raise ConfigError(NO_KNOWLEDGE_NEEDS_KB)
         if any(p in DECIDER_PLANNERS for p in self.planners):
-            if d.name == "openai" and not (d.base_url and d.model):
-                raise ConfigError("--decider openai needs --base-url (e.g. http://localhost:11434/v1) and --model")
-            if d.name == "replay" and (d.transcript is None or not Path(d.transcript).exists()):
-                raise ConfigError(f"--decider replay needs --transcript FILE or the transcripts folder of an earlier "
+            if decider_flag(d.name, "replays_transcript") and (d.transcript is None or not Path(d.transcript).exists()):
+                raise ConfigError(f"--decider {d.name} needs --transcript FILE or the transcripts folder of an earlier "
                                   f"benchmark; {d.transcript!r} does not exist")
+            check_decider(d.name, d.options())
 
     def identity(self, entries: list[SceneEntry], kb_version: str) -> dict:
         """Settings that must not change between an interrupted benchmark and its ``--resume``."""
@@ -172,7 +171,7 @@ def build_tasks(config: BenchConfig, entries: list[SceneEntry], *, kb_version: s
             if p in DECIDER_PLANNERS:
                 n = 1 if config.decider.deterministic else config.runs
                 kw = dict(decider=config.decider, attempts=config.attempts, kb_version=kb_version, kb_path=kb_path,
-                          transcript_dir=transcript_dir if config.decider.name == "openai" else None)
+                          transcript_dir=transcript_dir if config.decider.records_transcript else None)
                 variants = [kw] + [
                     dict(kw, ablation=a, **(dict(kb_version=EMPTY.version, kb_path=None) if a == "no-knowledge" else {}))
                     for a in dict.fromkeys(config.ablations)]

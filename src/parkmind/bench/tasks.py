@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
-import importlib
 import json
 import os
 import platform
@@ -42,9 +41,12 @@ from typing import Any
 
 from parkmind import __version__
 from parkmind.bench.measure import MemoryProbe
+from parkmind.decision.base import DeciderOptions
+from parkmind.decision.registry import decider_deterministic, decider_flag, decider_identity, make_decider
 from parkmind.errors import ConfigError
 from parkmind.io.results import json_ready
 from parkmind.knowledge.base import EMPTY
+from parkmind.plugins import load_object
 
 RECORD_FORMAT = "parkmind-bench-record/1"
 DEFAULT_RUNS = 3  # independent runs per scene of a stochastic decider (paper §IV)
@@ -63,10 +65,11 @@ ABLATIONS = {
 
 @dataclass(frozen=True)
 class DeciderSpec:
-    """How to build the decider in the worker: ``name`` (geometric, openai, replay), the server
+    """How to build the decider in the worker: ``name`` (a name of
+    :data:`parkmind.decision.registry.DECIDERS` or ``"module:Class"`` of your own), the server
     ``base_url`` and ``model`` (openai), ``image`` (attach the scene picture) and ``transcript``
-    (replay: one transcript file for every run, or the ``transcripts`` folder of an earlier
-    openai benchmark with one file per run, see :func:`transcript_name`)."""
+    (a decider that replays one: one transcript file for every run, or the ``transcripts`` folder
+    of an earlier benchmark with one file per run, see :func:`transcript_name`)."""
 
     name: str = "geometric"
     base_url: str | None = None
@@ -76,42 +79,34 @@ class DeciderSpec:
     timeout: float | None = None  # [s] per LLM request (openai); None: the decider's default
     retries: int | None = None  # [-] retries of an LLM server fault (openai); None: the default
 
+    def options(self, *, record: str | Path | None = None, transcript: str | Path | None = None) -> DeciderOptions:
+        """The decider's build options (``record`` / ``transcript``: this run's files)."""
+        return DeciderOptions(base_url=self.base_url, model=self.model, image=self.image, record=record,
+                              transcript=self.transcript if transcript is None else transcript,
+                              timeout=self.timeout, retries=self.retries)
+
+    @property
+    def per_run_transcripts(self) -> bool:
+        """True when ``transcript`` is a folder with one transcript per run."""
+        return self.transcript is not None and Path(self.transcript).is_dir()
+
     @property
     def deterministic(self) -> bool:
-        """True when one run per scene suffices: the decider class says so, except a replay of a
+        """True when one run per scene suffices: the decider class says so, except with a
         transcript folder (one transcript per run, so as many runs as were recorded)."""
-        if self.name == "replay" and self.transcript is not None and Path(self.transcript).is_dir():
+        if self.per_run_transcripts:
             return False
-        return bool(getattr(decider_class(self.name), "deterministic", True))
+        return decider_deterministic(self.name)
+
+    @property
+    def records_transcript(self) -> bool:
+        """The decider writes a transcript (the bench gives each run its own file)."""
+        return decider_flag(self.name, "records_transcript")
 
     def identity(self) -> dict:
-        """The fields that decide the outcome (the server URL does not, the model does)."""
-        d = {"name": self.name}
-        if self.name in ("openai", "replay"):
-            d["model"] = self.model
-            d["image"] = self.image
-        if self.name == "replay":
-            d["transcript"] = None if self.transcript is None else os.path.abspath(self.transcript)
-        return d
-
-
-def decider_class(name: str) -> type:
-    """The decider class of a registry name (imported lazily; ConfigError for unknown names)."""
-    if name == "geometric":
-        from parkmind.decision.geometric import GeometricDecider
-
-        return GeometricDecider
-    if name == "openai":
-        from parkmind.decision.llm import OpenAIDecider
-
-        return OpenAIDecider
-    if name == "replay":
-        from parkmind.decision.llm import ReplayDecider
-
-        return ReplayDecider
-    from parkmind.decision.registry import DECIDERS
-
-    raise ConfigError(f"unknown decider {name!r}; choose one of {', '.join(DECIDERS)}")
+        """The fields that decide the outcome (the decider's own :meth:`~parkmind.decision.base.Decider.identity`:
+        the server URL does not, the model does)."""
+        return decider_identity(self.name, self.options())
 
 
 def check_ablations(names) -> None:
@@ -191,14 +186,7 @@ class RunTask:
 # -- building the planner ------------------------------------------------------------------------
 def resolve_plugin(spec: str):
     """``"module:attribute"`` -> the object (a Planner factory); ConfigError when it is missing."""
-    module_name, _, attr = spec.partition(":")
-    try:
-        obj = importlib.import_module(module_name)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise ConfigError(f"planner {spec!r}: cannot import it ({exc}); give a built-in planner name or "
-                          "'module:attribute' importable in the worker processes") from None
+    obj = load_object(spec, "planner")
     if not callable(obj):
         raise ConfigError(f"planner {spec!r} is not callable; it must return a Planner")
     return obj
@@ -234,21 +222,14 @@ def build_planner(task: RunTask):
     options = OnlineOptions(max_attempts=task.attempts or DEFAULT_ATTEMPTS, feedback=task.ablation != "no-feedback",
                             plan=PlanOptions(grounding=GroundingParams(
                                 soft_constraints=task.ablation != "no-soft-constraints")))
-    if spec.name == "geometric":  # by name: the planner caps the geometric search by the budget
-        return make_planner(task.planner, decider="geometric", options=options, knowledge=knowledge)
-    from parkmind.decision.registry import make_decider
-
     record = transcript = None
-    if spec.name == "openai" and task.transcript_dir is not None:
+    if spec.records_transcript and task.transcript_dir is not None:
         record = Path(task.transcript_dir) / transcript_name(task.scene_id, task.run_index, task.ablation)
         record.parent.mkdir(parents=True, exist_ok=True)
         record.unlink(missing_ok=True)  # a run interrupted earlier left a partial transcript
-    if spec.name == "replay" and spec.transcript is not None:
-        transcript = Path(spec.transcript)
-        if transcript.is_dir():
-            transcript = transcript / transcript_name(task.scene_id, task.run_index, task.ablation)
-    decider = make_decider(spec.name, base_url=spec.base_url, model=spec.model, image=spec.image,
-                           record=record, transcript=transcript, timeout=spec.timeout, retries=spec.retries)
+    if spec.per_run_transcripts:
+        transcript = Path(spec.transcript) / transcript_name(task.scene_id, task.run_index, task.ablation)
+    decider = make_decider(spec.name, spec.options(record=record, transcript=transcript))
     return make_planner(task.planner, decider=decider, options=options, knowledge=knowledge)
 
 

@@ -79,7 +79,7 @@ def bench_command(
     planners: str = typer.Option(DEFAULT_PLANNERS, "--planners",
                                  help="Comma-separated: se-llm-ocp, hybrid-astar, direct-ocp, ha-ocp, smc-ocp "
                                       "(or module:attribute of your own planner)."),
-    decider: str = typer.Option("geometric", "--decider", help="Decider of se-llm-ocp: geometric, openai or replay."),
+    decider: str = typer.Option("geometric", "--decider", help="Decider of se-llm-ocp: geometric, openai, replay or module:Class."),
     base_url: Optional[str] = typer.Option(None, "--base-url", help="OpenAI-compatible server (--decider openai)."),
     model: Optional[str] = typer.Option(None, "--model", help="Model name on that server."),
     image: bool = typer.Option(True, "--image/--no-image", help="Attach the scene picture to the decision prompt."),

@@ -22,7 +22,7 @@ def plan_command(
     planner: str = typer.Option("se-llm-ocp", "--planner",
                                 help="se-llm-ocp (the method), hybrid-astar, direct-ocp, ha-ocp or smc-ocp."),
     budget: float = typer.Option(60.0, "--budget", min=0.1, help="Wall-clock planning budget [s]."),
-    decider: str = typer.Option("geometric", "--decider", help="geometric (embedded), openai, or replay."),
+    decider: str = typer.Option("geometric", "--decider", help="geometric (embedded), openai, replay, or module:Class of your own."),
     base_url: Optional[str] = typer.Option(None, "--base-url", help="OpenAI-compatible server, e.g. http://localhost:11434/v1"),
     model: Optional[str] = typer.Option(None, "--model", help="Model name on that server."),
     image: bool = typer.Option(True, "--image/--no-image", help="Attach the scene picture to the decision prompt."),

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 from parkmind.knowledge.base import KnowledgeEntry
@@ -118,12 +119,57 @@ class Proposal:
     notes: tuple[str, ...] = ()  # decider-specific reasoning trace (e.g. candidate ranking)
 
 
+@dataclass(frozen=True)
+class DeciderOptions:
+    """The options a decider is built from (``parkmind plan`` / ``bench`` flags of the same names):
+    ``base_url`` and ``model`` of an OpenAI-compatible server, ``image`` (attach the scene picture),
+    ``record`` (where a decider that writes a transcript writes it), ``transcript`` (what a
+    decider that replays one reads), ``timeout`` and ``retries`` of an LLM request. A decider uses the ones it needs and ignores the others."""
+
+    base_url: str | None = None
+    model: str | None = None
+    image: bool = True
+    record: str | Path | None = None
+    transcript: str | Path | None = None
+    timeout: float | None = None  # [s] per LLM request; None: the decider's default (cut to the deadline)
+    retries: int | None = None  # [-] retries of an LLM server fault; None: the decider's default
+
+
 class Decider(ABC):
     """A maneuver decider. Implementations must never raise on bad LLM output or server faults:
-    those become ``Proposal(plan=None, error=...)``."""
+    those become ``Proposal(plan=None, error=...)``.
+
+    Construction by name goes through :func:`parkmind.decision.registry.make_decider`, which calls
+    :meth:`from_options`; a decider of your own (``--decider module:Class``) overrides the class
+    methods it needs. ``records_transcript``: it writes a transcript to ``options.record`` (the
+    bench gives every run its own file); ``replays_transcript``: it needs ``options.transcript``."""
 
     name: str = "decider"
     deterministic: bool = True
+    records_transcript: bool = False
+    replays_transcript: bool = False
+
+    @classmethod
+    def check_options(cls, options: DeciderOptions) -> None:
+        """Raise :class:`~parkmind.errors.ConfigError` for options this decider cannot be built
+        from, without building it (the bench checks before any worker starts)."""
+
+    @classmethod
+    def from_options(cls, options: DeciderOptions) -> "Decider":
+        """Build the decider from ``options`` (default: no options, ``cls()``)."""
+        cls.check_options(options)
+        return cls()
+
+    @classmethod
+    def identity(cls, name: str, options: DeciderOptions) -> dict:
+        """What decides this decider's outcomes, for benchmark run keys: the registry ``name`` it
+        was asked for, plus the options that matter (never a server URL or a secret)."""
+        return {"name": name}
+
+    def for_budget(self, seconds: float) -> "Decider":
+        """This decider for one planning call of ``seconds`` (a decider with its own search cap
+        returns a copy capped by the budget); default: itself."""
+        return self
 
     @abstractmethod
     def propose(self, scene: Scene, context: DecisionContext) -> Proposal:

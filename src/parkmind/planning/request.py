@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from parkmind.decision.online import MAX_ATTEMPTS, OnlineOptions, OnlineResult, run_online
-from parkmind.decision.registry import make_decider
+from parkmind.decision.registry import DEFAULT_DECIDER, make_decider
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import KnowledgeBase
 from parkmind.ocp.grounding import GroundingParams
@@ -50,7 +50,7 @@ class PlanRequest:
 
     planner: str = DEFAULT_PLANNER
     budget: float = DEFAULT_BUDGET  # [s]
-    decider: str = "geometric"
+    decider: str = DEFAULT_DECIDER
     base_url: str | None = None
     model: str | None = None
     image: bool = True

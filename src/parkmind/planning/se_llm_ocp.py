@@ -3,8 +3,8 @@
 Wraps :func:`parkmind.decision.online.run_online` (decide -> ground -> sequential OCPs ->
 validate -> feedback, at most ``max_attempts`` attempts) with a decider (default: the embedded
 ``geometric`` one). The planner budget becomes the online loop's ``time_budget`` (no new attempt
-after it), the deadline of every IPOPT call (the plan options' IPOPT is made deadline-aware) and,
-for the default geometric decider, the cap of its search time. The result JSON is the one of
+after it), the deadline of every IPOPT call (the plan options' IPOPT is made deadline-aware) and
+the decider's own cap (``Decider.for_budget``: the geometric decider's search time). The result JSON is the one of
 ``parkmind plan`` (:meth:`parkmind.decision.online.OnlineResult.to_dict`) plus ``diagnostics``.
 """
 
@@ -14,7 +14,7 @@ from dataclasses import replace
 
 from parkmind.decision.base import Decider
 from parkmind.decision.online import OnlineOptions, OnlineResult, run_online
-from parkmind.decision.registry import make_decider
+from parkmind.decision.registry import DEFAULT_DECIDER, make_decider
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import EMPTY, KnowledgeBase
 from parkmind.ocp.budgeted import budgeted
@@ -23,36 +23,33 @@ from parkmind.scene.scene import Scene
 
 
 class SELLMOCPPlanner(Planner):
-    """SE-LLM-OCP with ``decider`` (a :class:`~parkmind.decision.base.Decider` or a registry name;
-    ``None``/``"geometric"``: a fresh geometric decider per call whose search time is capped by
-    the budget), ``options`` (:class:`~parkmind.decision.online.OnlineOptions`) and ``knowledge``."""
+    """SE-LLM-OCP with ``decider`` (a :class:`~parkmind.decision.base.Decider`, or a name for
+    :func:`~parkmind.decision.registry.make_decider`: a built-in name or ``"module:Class"``;
+    ``None``: the geometric decider), ``options`` (:class:`~parkmind.decision.online.OnlineOptions`)
+    and ``knowledge``. Every call plans with ``decider.for_budget(budget)`` (the geometric decider
+    caps its search time by the budget)."""
 
     name = "se-llm-ocp"
 
     def __init__(self, decider: Decider | str | None = None, options: OnlineOptions | None = None,
                  knowledge: KnowledgeBase = EMPTY):
-        if decider is not None and not isinstance(decider, (Decider, str)):
-            raise ConfigError(f"decider must be a Decider or a decider name, got {type(decider).__name__}")
-        if isinstance(decider, str) and decider != "geometric":
+        if decider is None:
+            decider = DEFAULT_DECIDER
+        if isinstance(decider, str):
             decider = make_decider(decider)
-        self.decider = None if decider == "geometric" else decider
+        elif not isinstance(decider, Decider):
+            raise ConfigError(f"decider must be a Decider or a decider name, got {type(decider).__name__}")
+        self.decider: Decider = decider
         self.options = options or OnlineOptions()
         self.knowledge = knowledge
 
     def describe(self) -> dict:
-        return {"name": self.name, "decider": "geometric" if self.decider is None else self.decider.describe(),
+        return {"name": self.name, "decider": self.decider.describe(),
                 "max_attempts": self.options.max_attempts, "feedback": self.options.feedback,
                 "knowledge_version": self.knowledge.version}
 
-    def _decider(self, budget: Budget) -> Decider:
-        if self.decider is not None:
-            return self.decider
-        from parkmind.decision.geometric import GeometricDecider, GeometricOptions
-
-        return GeometricDecider(time_budget=max(1e-3, min(GeometricOptions().time_budget, budget.seconds)))
-
     def _plan(self, scene: Scene, budget: Budget) -> PlannerResult:
-        decider = self._decider(budget)
+        decider = self.decider.for_budget(budget.seconds)
         limit = budget.seconds if self.options.time_budget is None else min(budget.seconds, self.options.time_budget)
         options = replace(self.options, time_budget=limit, plan=budgeted(self.options.plan))
         online = run_online(scene, decider, options, self.knowledge)

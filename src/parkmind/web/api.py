@@ -23,7 +23,8 @@ from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
 from parkmind import __version__
-from parkmind.errors import CollisionError, ParkmindError, SceneFormatError, UnknownPresetError, error_text
+from parkmind.decision.registry import DECIDERS, decider_flag, make_decider
+from parkmind.errors import CollisionError, ConfigError, ParkmindError, SceneFormatError, UnknownPresetError, error_text
 from parkmind.geometry.summary import pose_summary, scene_summary
 from parkmind.io import parse_tpcap, scene_from_dict, scene_from_json, scene_to_dict
 from parkmind.planning.request import PlanRequest
@@ -238,25 +239,32 @@ def _check_request(options: Any, replay: str | None, knowledge: list[str]) -> Pl
                                 "next to 'options'", type="ConfigError")
     try:
         request = PlanRequest.from_mapping(options)
-        if request.planner == "se-llm-ocp" and request.decider != "replay":
-            from parkmind.decision.registry import make_decider
-
+        if request.planner == "se-llm-ocp" and request.decider not in DECIDERS:
+            # no plugin deciders over HTTP: a request must not make the server import a module
+            raise ConfigError(f"unknown decider {request.decider!r}; the web app offers {', '.join(DECIDERS)} "
+                              "(a decider of your own runs with parkmind plan --decider module:Class)")
+        if _replays(request) is False:
             make_decider(request.decider, base_url=request.base_url, model=request.model, image=request.image)
     except ParkmindError as exc:
         raise domain_error(exc) from None
-    if request.planner == "se-llm-ocp" and request.decider == "replay" and not replay:
-        raise ApiError(422, "--decider replay needs --transcript FILE (written by --record): send the transcript's "
-                            "text as the request field 'transcript'", type="ConfigError")
+    if _replays(request) and not replay:
+        raise ApiError(422, f"--decider {request.decider} needs --transcript FILE (written by --record): send the "
+                            "transcript's text as the request field 'transcript'", type="ConfigError")
     return request
+
+
+def _replays(request: PlanRequest) -> bool | None:
+    """Whether the request's decider replays a transcript (None: the planner takes no decider)."""
+    if request.planner != "se-llm-ocp":
+        return None
+    return decider_flag(request.decider, "replays_transcript")
 
 
 def _check_replay(job_options: dict) -> None:
     """Open a new run's replay transcript as the worker will (422 if it cannot be replayed)."""
-    from parkmind.decision.registry import make_decider
-
     if job_options.get("transcript"):
         try:
-            make_decider("replay", transcript=job_options["transcript"])
+            make_decider(job_options.get("decider", "replay"), transcript=job_options["transcript"])
         except ParkmindError as exc:
             raise domain_error(exc) from None
 
@@ -271,7 +279,7 @@ async def plan(request: Request) -> JSONResponse:
     scene = await run_in_threadpool(checked_scene, data["scene"])
     runs = _state(request).runs
     options = {k: v for k, v in req.to_dict().items() if k not in ("record", "transcript")}
-    replaying = req.planner == "se-llm-ocp" and req.decider == "replay"
+    replaying = bool(_replays(req))
     try:
         run = await run_in_threadpool(lambda: runs.submit(scene, scene_to_dict(scene), options,
                                                           replay_text=replay if replaying else None,

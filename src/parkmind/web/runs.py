@@ -163,7 +163,7 @@ class RunManager:
         if replay_text is not None:
             (folder / "replay.jsonl").write_text(replay_text, encoding="utf-8")
             job_options["transcript"] = str(folder / "replay.jsonl")
-        if options.get("planner", "se-llm-ocp") == "se-llm-ocp" and options.get("decider") == "openai":
+        if options.get("planner", "se-llm-ocp") == "se-llm-ocp" and _records_transcript(options.get("decider")):
             job_options["record"] = str(folder / "transcript.jsonl")
         (folder / "scene.json").write_text(scene_to_json(scene), encoding="utf-8")
         (folder / "options.json").write_text(json.dumps(options, indent=1) + "\n", encoding="utf-8")
@@ -361,3 +361,13 @@ def _reap(proc) -> None:
     if proc.is_alive():
         proc.kill()
         proc.join(TERMINATE_GRACE)
+
+
+def _records_transcript(decider: str | None) -> bool:
+    """Whether the run's decider writes a transcript (served at /api/runs/{id}/transcript)."""
+    from parkmind.decision.registry import DEFAULT_DECIDER, decider_flag
+
+    try:
+        return decider_flag(decider or DEFAULT_DECIDER, "records_transcript")
+    except ConfigError:  # the options were checked before: an unknown name fails in the worker, as it should
+        return False

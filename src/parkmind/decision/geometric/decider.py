@@ -89,6 +89,13 @@ class GeometricDecider(Decider):
     def describe(self) -> dict:
         return {"name": self.name, "deterministic": self.deterministic, "options": self.options.to_dict()}
 
+    def for_budget(self, seconds: float) -> "GeometricDecider":
+        """This decider with its search-time cap (``time_budget``) lowered to the planning budget."""
+        cap = max(1e-3, float(seconds))
+        if self.options.time_budget <= cap:
+            return self
+        return GeometricDecider(self.options, time_budget=cap)
+
     # -- per-scene model ------------------------------------------------------------------------
     def effective_options(self, overrides: Mapping[str, Any] | None = None) -> GeometricOptions:
         """The decider's options with the knowledge overrides applied (``KnowledgeRules.options``)."""

@@ -15,6 +15,7 @@ import math
 import os
 from pathlib import Path
 
+from parkmind.decision.base import DeciderOptions
 from parkmind.decision.llm.client import ChatOutcome, ChatRequest, OpenAIChatClient, RetryPolicy, safe_url
 from parkmind.decision.llm.core import DEFAULT_TEMPERATURE, ChatDecider, LLMSettings, ResponseFormat
 from parkmind.decision.llm.transcript import TranscriptWriter
@@ -47,6 +48,23 @@ class OpenAIDecider(ChatDecider):
 
     name = "openai"
     deterministic = False
+    records_transcript = True
+
+    @classmethod
+    def check_options(cls, options: DeciderOptions) -> None:
+        if not options.base_url or not options.model:
+            raise ConfigError("--decider openai needs --base-url (e.g. http://localhost:11434/v1) and --model")
+
+    @classmethod
+    def from_options(cls, options: DeciderOptions) -> "OpenAIDecider":
+        cls.check_options(options)
+        limits = {k: v for k, v in (("timeout", options.timeout), ("max_retries", options.retries)) if v is not None}
+        return cls(options.base_url, options.model, image=options.image, transcript=options.record, **limits)
+
+    @classmethod
+    def identity(cls, name: str, options: DeciderOptions) -> dict:
+        """The model and the image switch decide the outcome; the server URL does not."""
+        return {"name": name, "model": options.model, "image": options.image}
 
     def __init__(self, base_url: str, model: str, *, api_key: str | None = None, image: bool = True,
                  timeout: float = DEFAULT_TIMEOUT, max_retries: int = 3,

@@ -17,12 +17,15 @@ the original run come out identical -- without network access.
 
 from __future__ import annotations
 
+import os
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+from parkmind.decision.base import DeciderOptions
 from parkmind.decision.llm.client import ChatOutcome, ChatRequest
 from parkmind.decision.llm.core import ChatDecider, LLMSettings
+from parkmind.errors import ConfigError
 from parkmind.decision.llm.transcript import (
     TranscriptError,
     canonical_request,
@@ -43,6 +46,23 @@ class ReplayDecider(ChatDecider):
 
     name = "replay"
     deterministic = True
+    replays_transcript = True
+
+    @classmethod
+    def check_options(cls, options: DeciderOptions) -> None:
+        if options.transcript is None:
+            raise ConfigError("--decider replay needs --transcript FILE (written by --record)")
+
+    @classmethod
+    def from_options(cls, options: DeciderOptions) -> "ReplayDecider":
+        cls.check_options(options)
+        return cls(options.transcript)
+
+    @classmethod
+    def identity(cls, name: str, options: DeciderOptions) -> dict:
+        """The model and image switch, and the transcript replayed (absolute path)."""
+        transcript = None if options.transcript is None else os.path.abspath(options.transcript)
+        return {"name": name, "model": options.model, "image": options.image, "transcript": transcript}
 
     def __init__(self, transcript_path: str | Path, **overrides: Any):
         self.transcript = read_transcript(transcript_path)
