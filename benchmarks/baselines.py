@@ -32,7 +32,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from parkmind.io import load_scene
-from parkmind.io.results import _clean
+from parkmind.io.results import json_ready
 from parkmind.ocp.transcription import cache_info, clear_cache
 from parkmind.planning import PLANNERS, make_planner
 from parkmind.scene.builtin import builtin_names, family_of
@@ -59,7 +59,7 @@ def _short(diag: dict) -> dict:
 
 def record(name: str, family: str, scene, res) -> dict:
     m = res.metrics
-    return _clean({
+    return json_ready({
         "planner": name, "scene": scene.name, "family": family, "success": res.success, "status": res.status,
         "message": res.message[:400],
         "metrics": None if m is None else {k: (v if not (isinstance(v, float) and math.isnan(v)) else None)

@@ -27,7 +27,7 @@ import shapely
 from shapely.geometry import Point
 
 from parkmind.geometry.cspace import (
-    _as_pose_array,
+    as_pose_array,
     obstacle_cobstacle,
     scene_index,
     workspace_free_positions,
@@ -80,7 +80,7 @@ def _escape_point(q: np.ndarray, target, *, inside: bool):
 
 def obstacle_penetration(scene: Scene, pose, j: int) -> float:
     """Penetration depth [m] of ``F(pose)`` into obstacle ``j`` (0 if they do not intersect)."""
-    p = _as_pose_array(pose)
+    p = as_pose_array(pose)
     if not footprint(scene.vehicle, p).intersects(scene.obstacles[j]):
         return 0.0
     co = obstacle_cobstacle(scene.obstacles[j], scene.vehicle, p[2])
@@ -89,7 +89,7 @@ def obstacle_penetration(scene: Scene, pose, j: int) -> float:
 
 def boundary_penetration(scene: Scene, pose) -> float:
     """Minimum translation [m] that brings ``F(pose)`` inside W (0 if inside; inf if impossible)."""
-    p = _as_pose_array(pose)
+    p = as_pose_array(pose)
     if scene_index(scene).workspace.contains(footprint(scene.vehicle, p)):
         return 0.0
     return _escape_point(p[:2], workspace_free_positions(scene, p[2]), inside=False)[0]
@@ -104,7 +104,7 @@ def _nearest_edge(scene: Scene, point: np.ndarray) -> int:
 def signed_clearance(scene: Scene, pose) -> Clearance:
     """The binding full-footprint signed clearance of ``pose`` (min over obstacles and boundary)
     with its witness points; see :class:`Clearance`."""
-    p = _as_pose_array(pose)
+    p = as_pose_array(pose)
     q, theta = p[:2], p[2]
     idx = scene_index(scene)
     vehicle = scene.vehicle

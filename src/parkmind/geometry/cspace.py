@@ -106,7 +106,8 @@ def scene_index(scene: Scene) -> SceneIndex:
     return idx
 
 
-def _as_pose_array(pose) -> np.ndarray:
+def as_pose_array(pose) -> np.ndarray:
+    """A :class:`Pose` or any 3-sequence as a float array ``[x, y, theta]``."""
     return np.asarray(pose.as_array() if isinstance(pose, Pose) else pose, dtype=float).reshape(3)
 
 
@@ -114,7 +115,7 @@ def _as_pose_array(pose) -> np.ndarray:
 def in_cfree(scene: Scene, pose) -> bool:
     """Whether ``F(pose)`` lies in W and touches no obstacle (eq. 1, closed sets)."""
     idx = scene_index(scene)
-    fp = footprint(scene.vehicle, _as_pose_array(pose))
+    fp = footprint(scene.vehicle, as_pose_array(pose))
     if not idx.workspace.contains(fp):
         return False
     if idx.tree is None:
@@ -236,7 +237,7 @@ def clearance_radius(scene: Scene, pose, rho_cap: float = 1.0) -> float:
     """
     if not (isinstance(rho_cap, (int, float)) and math.isfinite(rho_cap) and rho_cap >= 0.0):
         raise ValueError(f"rho_cap must be a finite number >= 0 [m], got {rho_cap!r}")
-    x, y, theta = _as_pose_array(pose)
+    x, y, theta = as_pose_array(pose)
     if not in_cfree(scene, (x, y, theta)):
         return 0.0
     if rho_cap == 0.0:

@@ -32,7 +32,8 @@ import numpy as np
 from parkmind.ocp.evaluate import classify, evaluate_iterate, make_diagnostics
 from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates, path_collision
 from parkmind.ocp.result import SegmentResult, TryRecord
-from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start, _trajectory, from_iterate
+from parkmind.ocp.nlp_try import TryStart, from_iterate, knot_trajectory, select_pieces, solve_try
+from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
 from parkmind.ocp.signed import SignedTarget
 from parkmind.ocp.solvers import Ipopt
 from parkmind.ocp.transcription import MultipleShooting
@@ -105,15 +106,15 @@ def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[Segment
     t_hi = max(options.time_bounds[1] * T, t_lo + 1.0)
     max_step = max(options.max_step, STEP_SLACK * s_knots[-1] / N)
     stops = ", ".join(str(k) for k, *_ in phases[:-1])
-    start = _Start(0, X, U, T, (t_lo, t_hi), _selection(scene, X[:, :3], options), False,
+    start = TryStart(0, X, U, T, (t_lo, t_hi), select_pieces(scene, X[:, :3], options), False,
                    f"joint re-solve of segments {segs[0].index}-{last.index} (stops at knots {stops} of {N})", max_step,
                    phases=tuple(phases))
-    att = _solve(scene, x_init, target, cand, start, th_last, options, transcription, solver)
+    att = solve_try(scene, x_init, target, cand, start, th_last, options, transcription, solver)
     spent, iterations = att.solve_time, att.iterations
     widened = from_iterate(scene, start, att, options) if att.status == "collision" else None
     if widened is not None:  # the iterate came near pieces its knots did not include: once more from it
         start = replace(widened, reason=f"{start.reason}, then {widened.reason}")
-        att = _solve(scene, x_init, target, cand, start, th_last, options, transcription, solver)
+        att = solve_try(scene, x_init, target, cand, start, th_last, options, transcription, solver)
         spent, iterations = spent + att.solve_time, iterations + att.iterations
     record = replace(att.record, solve_time=spent, iterations=iterations)  # both calls, as one try
     sol, dt_sol = att.sol, float(att.sol["T"]) / N
@@ -131,7 +132,7 @@ def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[Segment
         results.append(SegmentResult(
             success=True, status=status, solver_status=att.solver_status, iterations=iterations,
             solve_time=spent if seg is last else 0.0, cost=att.cost,
-            trajectory=_trajectory(part["X"], part["U"], part["T"], seg.index), diagnostics=diag, segment=seg.index,
+            trajectory=knot_trajectory(part["X"], part["U"], part["T"], seg.index), diagnostics=diag, segment=seg.index,
         ))
         first, x0 = k, sol["X"][k]
     return tuple(results), record

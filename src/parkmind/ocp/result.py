@@ -30,7 +30,8 @@ STATUSES = ("solved", "collision", "terminal_region_missed", "max_iter", "solver
 VIOLATION_KINDS = ("obstacle", "boundary", "terminal_position", "terminal_heading", "terminal_speed", "dynamics", "bounds")
 
 
-def _num(value):
+def finite_or_none(value):
+    """``value`` as a float, or None when it is None or not finite (strict JSON)."""
     if value is None:
         return None
     value = float(value)
@@ -62,14 +63,14 @@ class Violation:
         pose = None if self.pose is None else [self.pose[0] + origin[0], self.pose[1] + origin[1], self.pose[2]]
         return {
             "kind": self.kind,
-            "amount": _num(self.amount),
+            "amount": finite_or_none(self.amount),
             "unit": self.unit,
             "step": self.step,
-            "time": _num(self.time),
+            "time": finite_or_none(self.time),
             "pose": pose,
             "obstacle": self.obstacle,
             "edge": self.edge,
-            "clearance": _num(self.clearance),
+            "clearance": finite_or_none(self.clearance),
             "detail": self.detail,
         }
 
@@ -92,7 +93,7 @@ class TryRecord:
     reason: str = ""  # why this try was scheduled
 
     def to_dict(self) -> dict:
-        return {k: (_num(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+        return {k: (finite_or_none(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True)
@@ -119,14 +120,14 @@ class SegmentDiagnostics:
             "worst": None if self.worst is None else self.worst.to_dict(origin),
             "violations": [v.to_dict(origin) for v in self.violations],
             "terminal_reached": self.terminal_reached,
-            "terminal_position_error": _num(self.terminal_position_error),
-            "terminal_heading_error": _num(self.terminal_heading_error),
-            "terminal_radius": _num(self.terminal_radius),
-            "terminal_heading_tol": _num(self.terminal_heading_tol),
-            "min_clearance": _num(self.min_clearance),
+            "terminal_position_error": finite_or_none(self.terminal_position_error),
+            "terminal_heading_error": finite_or_none(self.terminal_heading_error),
+            "terminal_radius": finite_or_none(self.terminal_radius),
+            "terminal_heading_tol": finite_or_none(self.terminal_heading_tol),
+            "min_clearance": finite_or_none(self.min_clearance),
             "min_clearance_step": self.min_clearance_step,
             "min_clearance_against": self.min_clearance_against,
-            "max_slack": _num(self.max_slack),
+            "max_slack": finite_or_none(self.max_slack),
             "anchor_violations": list(self.anchor_violations),
             "tries": [t.to_dict() for t in self.tries],
             "summary": self.summary,
@@ -161,8 +162,8 @@ class SegmentResult:
             "status": self.status,
             "solver_status": self.solver_status,
             "iterations": self.iterations,
-            "solve_time": _num(self.solve_time),
-            "cost": _num(self.cost),
+            "solve_time": finite_or_none(self.solve_time),
+            "cost": finite_or_none(self.cost),
             "trajectory": self.trajectory.to_dict(origin),
             "diagnostics": self.diagnostics.to_dict(origin),
         }

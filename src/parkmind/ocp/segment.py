@@ -10,30 +10,22 @@ diagnostics. Design choices and constants are explained in ``docs/ocp.md``.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import shapely
-from shapely.geometry import Polygon
 
 from parkmind.deadline import current_deadline
 from parkmind.errors import SolverError
-from parkmind.geometry.footprint import body_corners, footprint, footprint_corners
-from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_per_knot
-from parkmind.ocp.evaluate import blocked_terminal_region, classify, evaluate_iterate, make_diagnostics
+from parkmind.ocp.evaluate import blocked_terminal_region, make_diagnostics
 from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates
 from parkmind.ocp.model import NX
+from parkmind.ocp.nlp_try import SolvedTry, TryStart, from_iterate, knot_trajectory, select_pieces, solve_try
 from parkmind.ocp.result import SegmentResult, TryRecord
 from parkmind.ocp.solvers import Ipopt
-from parkmind.ocp.transcription import WEIGHT_NAMES, MultipleShooting, build_nlp
-from parkmind.trajectory import Trajectory
+from parkmind.ocp.transcription import WEIGHT_NAMES, MultipleShooting
 
 D_SAFE = 0.05  # [m] required footprint clearance d_safe (paper eq. 8)
 N_BUCKETS = (15, 20, 25, 30, 35, 40, 50, 60, 70, 80, 100, 120)  # interval counts (NLP structures)
-PIECE_BUCKETS = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)  # padded pieces per knot
-VERTEX_BUCKETS = (3, 4, 6, 8, 12, 16, 24, 32, 64)  # padded vertices per piece
-DUMMY_OFFSET = 50.0  # [m] dummy pieces sit this far below the workspace
 MAX_STEP_CAP = 0.35  # [m] largest travel per interval whatever the budget allows
 STEP_SLACK = 1.25  # [-] a try allows at least this x (guess length / N) of travel per interval
 HULL_BULGE_FACTOR = 1.1  # [-] the a b / (a + b) bound is ~8 % low (ends extend by step / 2; measured)
@@ -114,13 +106,6 @@ class SegmentOptions:
             raise ValueError(f"max_tries must be >= 1, got {self.max_tries}")
 
 
-def _bucket(n: int, buckets) -> int:
-    for b in buckets:
-        if n <= b:
-            return b
-    raise SolverError(f"{n} exceeds the largest supported size {buckets[-1]}; simplify the scene geometry")
-
-
 def choose_n(length: float, options: SegmentOptions, cap: int | None = None) -> int:
     """Intervals for a guess of ``length`` [m]: about ``step_length`` each, clamped to
     [n_min, cap] (default ``n_max``) and rounded up to the next of :data:`N_BUCKETS` when that stays
@@ -145,170 +130,18 @@ def _check_inputs(scene, x_init, seg) -> np.ndarray:
     return x
 
 
-def _dummy_piece(scene) -> ConvexPiece:
-    minx, miny, maxx, _ = scene.workspace.bounds
-    c = np.array([0.5 * (minx + maxx), miny - DUMMY_OFFSET])
-    verts = c + np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    return ConvexPiece(verts, "boundary", -1, (), Polygon(verts))
-
-
-def _selection(scene, poses: np.ndarray, options: SegmentOptions) -> list[set]:
-    """Pieces per knot 1..N near the footprints of ``poses`` ``(N + 1, 3)`` (see docs/ocp.md)."""
-    corners = footprint_corners(scene.vehicle, poses)
-    step = max(float(np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T))) / max(len(poses) - 1, 1), 1e-3)
-    window = int(math.ceil(options.window_length / step))
-    return [set(s) for s in select_per_knot(environment_pieces(scene), corners, options.piece_margin, window)[1:]]
-
-
-@dataclass
-class _Try:
-    record: TryRecord
-    status: str
-    sol: dict
-    violations: list
-    info: dict
-    solver_status: str
-    iterations: int
-    solve_time: float
-    cost: float
-    outcome: str = "failed"  # the solver's own verdict: converged, max_iter, failed
-
-    @property
-    def score(self) -> tuple:
-        return (self.status != "solved", sum(v.amount for v in self.violations))
-
-
-@dataclass(frozen=True)
-class _Start:
-    """What one try starts from."""
-
-    cand: int  # index of the Dubins candidate
-    X: np.ndarray  # (N + 1, 5) warm start
-    U: np.ndarray  # (N, 2)
-    T: float  # [s]
-    T_bounds: tuple[float, float]  # [s]
-    selection: list  # per knot 1..N, sets of piece indices
-    extended: bool  # the "longer horizon" retry was used
-    reason: str
-    max_step: float  # [m] travel bound per interval for this try
-    phases: tuple | None = None  # ((k, d, lo, hi), ...): the gear d up to knot k, at rest there in lo <= (x, y, theta) <= hi (ocp.joint)
-
-
-def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> _Start:
+def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> TryStart:
     veh = scene.vehicle
     k = knot_guess(cands[ci], N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
     t_lo = max(options.time_bounds[0] * k.T, options.min_dt * N)
     t_hi = max(options.time_bounds[1] * k.T * factor, t_lo + 1.0)
     # a fixed (user-chosen) N too small for the path at max_step would make the OCP infeasible
     max_step = max(options.max_step, STEP_SLACK * cands[ci].length / N)
-    return _Start(ci, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], options), extended, reason, max_step)
+    return TryStart(ci, k.X, k.U, k.T, (t_lo, t_hi), select_pieces(scene, k.X[:, :3], options), extended, reason, max_step)
 
 
-def _solve(scene, x_init, seg, cand: PathGuess, start: _Start, theta_anchor: float, options, transcription, solver) -> _Try:
-    veh = scene.vehicle
-    pieces_all = environment_pieces(scene)
-    X0, U0, N = start.X, start.U, len(start.U)
-    sel = [sorted(s) for s in start.selection]
-    used = sorted(set().union(*start.selection)) if sel else []
-    P = _bucket(max([len(s) for s in sel] + [1]), PIECE_BUCKETS)
-    V = _bucket(max([len(pieces_all[i].vertices) for i in used] + [3]), VERTEX_BUCKETS)
-    t_build = time.perf_counter()
-    try:
-        nlp = build_nlp(N, P, V, transcription, solver)
-    except RuntimeError as exc:
-        raise SolverError(f"could not set up the NLP solver {solver.plugin!r}: {exc}") from None
-    build_time = time.perf_counter() - t_build
-    lay = nlp.layout
-    dummy = _dummy_piece(scene)
-    slots = [[pieces_all[i] for i in s] + [dummy] * (P - len(s)) for s in sel]
-    vertices = np.empty((N, P, V, 2))
-    for t, row in enumerate(slots):
-        for j, pc in enumerate(row):
-            vv = pc.vertices
-            vertices[t, j, : len(vv)] = vv
-            vertices[t, j, len(vv) :] = vv.mean(axis=0)  # strictly interior: never an active row
-    # -- margins: d_safe, or the start's own clearance to a piece it already is closer to
-    start_fp = footprint(veh, x_init[:3])
-    c0 = {i: max(float(shapely.distance(start_fp, pieces_all[i].polygon)), 0.0) for i in used}
-    margins = np.array([[min(options.d_safe, c0[i]) for i in s] + [options.d_safe] * (P - len(s)) for s in sel])
-    # -- warm start
-    corners = footprint_corners(veh, X0[:, :3])
-    phi0, b0, s0 = hyperplane_warm_start(corners[1:], slots, options.d_safe, prev_corners=corners[:-1])
-    p = lay.join_p(
-        veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
-        options.weights.vector(), margins, vertices, phi0, b0,
-    )
-    # -- bounds
-    inf = np.inf
-    minx, miny, maxx, maxy = scene.workspace.bounds
-    d = seg.direction  # +1 forward, -1 reverse; 0 (ocp.signed): v may take either sign
-    v_lo, v_hi = (0.0 if d > 0 else -veh.max_speed), (0.0 if d < 0 else veh.max_speed)
-    Xlo = np.tile([minx, miny, -inf, v_lo, -veh.max_steer], (N + 1, 1))
-    Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
-    Xlo[0] = Xhi[0] = x_init
-    Xlo[-1, 3] = Xhi[-1, 3] = 0.0
-    if start.phases is not None:  # consecutive segments in one NLP, joined at stops (ocp.joint)
-        first = 0
-        for k, dd, lo, hi in start.phases:
-            rows = slice(first + 1, k)
-            Xlo[rows, 3], Xhi[rows, 3] = (0.0 if dd > 0 else -veh.max_speed), (0.0 if dd < 0 else veh.max_speed)
-            if k < N:  # a stop inside a terminal region; the last phase ends in the segment's own
-                Xlo[k, :3], Xhi[k, :3] = lo, hi
-                Xlo[k, 3] = Xhi[k, 3] = 0.0
-            first = k
-    if seg.radius == 0.0:
-        Xlo[-1, :2] = Xhi[-1, :2] = [seg.anchor.x, seg.anchor.y]
-    Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
-    Ulo = np.tile([-veh.max_accel, -veh.max_steer_rate], (N, 1))
-    t_lo, t_hi = start.T_bounds
-    zeros, infs = np.zeros((N, P)), np.full((N, P), inf)
-    lbx = lay.join_w(Xlo, Ulo, t_lo, -infs, -infs, zeros)
-    ubx = lay.join_w(Xhi, -Ulo, t_hi, infs, infs, infs)
-    w0 = np.clip(lay.join_w(X0, U0, start.T, phi0, b0, s0), lbx, ubx)
-    n_sep, n_step = lay.n_g_sep, N - 1
-    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -start.max_step), [-inf]])
-    ubg = np.concatenate([
-        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, start.max_step),
-        [inf if seg.radius == 0.0 else seg.radius**2],
-    ])
-    # -- solve
-    t0 = time.perf_counter()
-    out = nlp.solver(x0=w0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    solve_time = time.perf_counter() - t0
-    stats = nlp.solver.stats()
-    solver_status = str(stats.get("return_status", "unknown"))
-    iterations = int(stats.get("iter_count", 0))
-    sol = lay.split_w(np.asarray(out["x"]).ravel())
-    real = np.array([[j < len(s) for j in range(P)] for s in sel], dtype=bool).reshape(N, P)
-    sol["S"] = np.where(real, sol["S"], 0.0)
-    cost = float(out["f"])
-    violations, info = evaluate_iterate(
-        scene, seg, sol, x_init, theta_anchor, replace(options, max_step=start.max_step),
-        transcription.integrator, transcription.substeps,
-    )
-    outcome = solver.outcome(stats)
-    status = classify(violations, outcome)
-    record = TryRecord(
-        guess_radius=cand.radius, guess_length=cand.length, guess_collision=cand.collision, N=N, pieces=len(used),
-        status=status, solver_status=solver_status, iterations=iterations, solve_time=solve_time,
-        build_time=build_time, cost=cost, reason=start.reason,
-    )
-    return _Try(record, status, sol, violations, info, solver_status, iterations, solve_time, cost, outcome)
 
-
-def from_iterate(scene, start: _Start, att: _Try, options) -> _Start | None:
-    """``start`` re-solved from ``att``'s iterate with the convex pieces near the iterate that its
-    knots did not include yet, or None when there are none (the re-solve rule of every OCP here)."""
-    near = _selection(scene, att.sol["X"][:, :3], options)
-    merged = [a | b for a, b in zip(start.selection, near)]
-    added = sum(len(m) - len(a) for m, a in zip(merged, start.selection))
-    if not added:
-        return None
-    return replace(start, X=att.sol["X"], U=att.sol["U"], T=att.sol["T"], selection=merged,
-                   reason=f"re-solve from the last iterate with {added} more knot/piece pairs")
-
-
-def _next_start(scene, x_init, att: _Try, start: _Start, cands, transcription, options) -> _Start | None:
+def _next_start(scene, x_init, att: SolvedTry, start: TryStart, cands, transcription, options) -> TryStart | None:
     """The retry rule (docs/ocp.md), or None when the schedule is exhausted.
 
     1. collision and the iterate came near pieces its knots did not include -> re-solve from the
@@ -356,20 +189,20 @@ def solve_segment(
         return _blocked_result(scene, x_init, seg, cands[0], blocked, options, transcription)
     n0 = transcription.N or choose_n(cands[0].length, options)
     start = _fresh_start(scene, x_init, cands, 0, n0, 1.0, False, cands[0].label, options)
-    attempts: list[_Try] = []
+    attempts: list[SolvedTry] = []
     spent = 0.0
     deadline = current_deadline()
     while (start is not None and len(attempts) < options.max_tries and spent < options.time_budget
            and not (attempts and deadline.expired())):
         cand = cands[start.cand]
-        att = _solve(scene, x_init, seg, cand, start, float(cand.poses[-1, 2]), options, transcription, solver)
+        att = solve_try(scene, x_init, seg, cand, start, float(cand.poses[-1, 2]), options, transcription, solver)
         attempts.append(att)
         spent += att.solve_time
         if att.status == "solved":
             break
         start = _next_start(scene, x_init, att, start, cands, transcription, options)
     best = next((a for a in attempts if a.status == "solved"), None) or min(attempts, key=lambda a: a.score)
-    traj = _trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index)
+    traj = knot_trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index)
     tries = [a.record for a in attempts]
     diag = make_diagnostics(
         seg, best.violations, best.info, scene.pose_violations(seg.anchor), tries, best.status, best.solver_status,
@@ -401,14 +234,6 @@ def _guess_note(x_init, seg, record: TryRecord) -> str:
     return note
 
 
-def _trajectory(X, U, T, index: int) -> Trajectory:
-    N = len(U)
-    return Trajectory(
-        t=np.linspace(0.0, T, N + 1), x=X[:, 0], y=X[:, 1], theta=X[:, 2], v=X[:, 3], delta=X[:, 4],
-        a=np.append(U[:, 0], U[-1, 0]), steer_rate=np.append(U[:, 1], U[-1, 1]), segment=np.full(N + 1, index),
-    )
-
-
 def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, transcription) -> SegmentResult:
     """Result for a provably unreachable terminal region: no solve; the trajectory is the guess."""
     N = transcription.N if transcription.N is not None else choose_n(cand.length, options)
@@ -429,5 +254,5 @@ def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, trans
     diag = make_diagnostics(seg, blocked, info, scene.pose_violations(seg.anchor), [], "collision", "not_solved", 0)
     return SegmentResult(
         success=False, status="collision", solver_status="not_solved", iterations=0, solve_time=0.0, cost=math.nan,
-        trajectory=_trajectory(knots.X, knots.U, knots.T, seg.index), diagnostics=diag, segment=seg.index,
+        trajectory=knot_trajectory(knots.X, knots.U, knots.T, seg.index), diagnostics=diag, segment=seg.index,
     )

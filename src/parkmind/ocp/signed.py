@@ -38,9 +38,10 @@ from parkmind.ocp.evaluate import make_diagnostics
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.guess import T_MIN, KnotGuess, PathGuess, path_collision, speed_profile
 from parkmind.ocp.model import NX, step
-from parkmind.ocp.result import SegmentDiagnostics, TryRecord, _num
+from parkmind.ocp.result import SegmentDiagnostics, TryRecord, finite_or_none
+from parkmind.ocp.nlp_try import TryStart, from_iterate, select_pieces, solve_try
+from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
 from parkmind.ocp.solvers import Ipopt
-from parkmind.ocp.segment import STEP_SLACK, SegmentOptions, _selection, _solve, _Start, from_iterate
 from parkmind.ocp.transcription import MultipleShooting
 from parkmind.plan.types import GroundedSegment
 from parkmind.scene.pose import Pose, wrap_angle
@@ -131,9 +132,9 @@ class SignedResult:
             "status": self.status,
             "solver_status": self.solver_status,
             "iterations": self.iterations,
-            "solve_time": _num(self.solve_time),
-            "build_time": _num(self.build_time),
-            "cost": _num(self.cost),
+            "solve_time": finite_or_none(self.solve_time),
+            "build_time": finite_or_none(self.build_time),
+            "cost": finite_or_none(self.cost),
             "N": self.N,
             "gears": len(self.grounded),
             "trajectory": self.trajectory.to_dict(origin),
@@ -400,13 +401,13 @@ def solve_signed(
     t_lo = max(base.time_bounds[0] * k.T, base.min_dt * N)
     t_hi = max(base.time_bounds[1] * max(k.T, float(min_length) / base.v_nominal), t_lo + 1.0)
     max_step = max(base.max_step, STEP_SLACK * capacity / N)
-    start = _Start(0, k.X, k.U, k.T, (t_lo, t_hi), _selection(scene, k.X[:, :3], base), False,
+    start = TryStart(0, k.X, k.U, k.T, (t_lo, t_hi), select_pieces(scene, k.X[:, :3], base), False,
                    f"{label}, {length:.1f} m, N={N}", max_step)
     tries = []
     needed = 0.0  # [s] a re-solve starts only with at least the first try's wall time left
     while start is not None and len(tries) < options.max_tries and deadline_remaining() > needed:
         t_try = time.perf_counter()
-        att = _solve(scene, x, target, cand, start, theta_goal, base, transcription, solver)
+        att = solve_try(scene, x, target, cand, start, theta_goal, base, transcription, solver)
         tries.append(att)
         needed = max(needed, time.perf_counter() - t_try)
         if att.status != "collision":  # solved, or a failure a re-solve from the iterate cannot fix

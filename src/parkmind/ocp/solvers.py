@@ -14,7 +14,8 @@ from typing import Any, Mapping
 Outcome = str  # "converged" | "max_iter" | "failed"
 
 
-def _freeze(options: Mapping[str, Any]) -> str:
+def options_key(options: Mapping[str, Any]) -> str:
+    """Canonical JSON of solver options: part of the NLP cache key of a solver object."""
     return json.dumps(dict(options), sort_keys=True, default=repr)
 
 
@@ -50,7 +51,7 @@ class Ipopt:
         return opts
 
     def key(self) -> str:
-        return "ipopt:" + _freeze(self.options())
+        return "ipopt:" + options_key(self.options())
 
     def outcome(self, stats: Mapping[str, Any]) -> Outcome:
         status = str(stats.get("return_status", ""))
@@ -75,7 +76,7 @@ class CasadiSolver:
         return opts
 
     def key(self) -> str:
-        return f"{self.plugin}:" + _freeze(self.options())
+        return f"{self.plugin}:" + options_key(self.options())
 
     def outcome(self, stats: Mapping[str, Any]) -> Outcome:
         if stats.get("success"):

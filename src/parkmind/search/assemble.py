@@ -19,7 +19,7 @@ touching no obstacle). A failure there would be a bug; the result is then ``'tra
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 import shapely
@@ -35,8 +35,14 @@ from parkmind.search.reeds_shepp import reeds_shepp_path
 from parkmind.search.timing import Limits, gear_groups, time_parametrize
 from parkmind.trajectory import STATE_FIELDS, Trajectory
 
-if TYPE_CHECKING:
-    from parkmind.search.hybrid_astar import _Search
+
+class SearchSweep(Protocol):
+    """What the assembly needs of the search (:mod:`parkmind.search.hybrid_astar`): its sweep
+    checker and the start and goal clearances [m] its sweep rule was relative to."""
+
+    checker: SegmentChecker
+    start_clear: float
+    goal_clear: float
 
 ROLLING_ATTEMPTS = 4  # [-] rolling parametrisations tried before falling back to stop-and-steer
 BLAME_BEFORE = 3.0  # [m] blends up to this far before a violation are turned into stops
@@ -149,7 +155,7 @@ def _gear_ranges(directions: np.ndarray) -> tuple[tuple[int, int], ...]:
     return tuple((bounds[i], bounds[i + 1]) for i in range(len(bounds) - 1))
 
 
-def build_result(scene: Scene, opt: HybridAStarOptions, search: "_Search", head: Sequence[Piece],
+def build_result(scene: Scene, opt: HybridAStarOptions, search: SearchSweep, head: Sequence[Piece],
                  tail: Sequence[Piece], message: str, expansions: int, t0: float,
                  search_time: float) -> HybridAStarResult:
     """The result of a successful search: ``head`` are the primitives, ``tail`` the analytic
