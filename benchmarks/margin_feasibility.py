@@ -23,7 +23,7 @@ from dataclasses import replace
 from parkmind.ocp.segment import D_SAFE
 from parkmind.plan.schema import MAX_SEGMENTS
 from parkmind.scene.builtin import builtin_names, builtin_scene
-from parkmind.scene.certify import fine_search_options, finer_search_options
+from parkmind.bench.certify import fine_search_options, finer_search_options
 from parkmind.search import plan_hybrid_astar
 
 

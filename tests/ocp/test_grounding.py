@@ -21,7 +21,7 @@ from parkmind.ocp.grounding import (
 from parkmind.ocp.segment import solve_segment
 from parkmind.plan.types import GroundedSegment, ManeuverPlan, PlanSegment
 from parkmind.scene.builtin import builtin_scene
-from parkmind.scene.certify import certificate_trajectory, load_certificate
+from parkmind.bench.certify import certificate_trajectory, load_certificate
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import vehicle_preset

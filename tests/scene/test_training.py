@@ -8,7 +8,7 @@ from parkmind.bench.suite import resolve_suite
 from parkmind.scene.builtin import INSTANCES, builtin_scene
 from parkmind.scene.builtin.training import (RANGES, TRAINING_MANIFEST, sample_training, training_instances,
                                              training_names)
-from parkmind.scene.certify import geometry_hash
+from parkmind.bench.certify import geometry_hash
 
 
 def test_the_sampler_is_deterministic_and_inside_its_ranges():

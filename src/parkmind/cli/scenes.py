@@ -191,7 +191,7 @@ def certify_scenes(
     ),
     budget: Optional[float] = typer.Option(
         None, "--budget", min=1.0,
-        help="Budget [s] of each generous tier (default: GENEROUS_BUDGET of scene.certify, 300 s; the ha-default "
+        help="Budget [s] of each generous tier (default: GENEROUS_BUDGET of bench.certify, 300 s; the ha-default "
              "tier keeps 60 s).",
     ),
     force: bool = typer.Option(False, "--force", help="Recertify even scenes whose certificate is still valid."),
@@ -204,7 +204,7 @@ def certify_scenes(
     DIR/<name>.json. Still-valid certificates are kept unless --force. Exit 1 if a scene stays
     uncertified. See docs/builtin-suite.md."""
     from parkmind.scene.builtin import builtin_names, builtin_scene
-    from parkmind.scene.certify import (
+    from parkmind.bench.certify import (
         GENEROUS_BUDGET,
         certificate_path,
         certify_scene,

@@ -4,7 +4,7 @@ feasibility certificate.
 :func:`generate_training` draws :func:`parkmind.scene.builtin.training.sample_training`, builds
 each scene with its family's generator (a sample whose start or goal collides, or whose
 geometry the generator rejects, is dropped with the reason) and certifies it with the first
-``tiers`` rungs of :func:`parkmind.scene.certify.certify_ladder` (default Hybrid A*, then the
+``tiers`` rungs of :func:`parkmind.bench.certify.certify_ladder` (default Hybrid A*, then the
 fine lattice): a scene no planner of the project solves is no training scene. The manifest
 (format ``parkmind-training/1``) lists the kept instances with the tier that certified them and
 its gear changes, and the dropped ones with why. ``parkmind scenes generate`` runs it;
@@ -26,7 +26,7 @@ CERTIFY_BUDGET = 60.0  # [s] budget of the ha-fine rung per sample
 def _certify(sample: tuple[str, str, dict], tiers: int, budget: float) -> dict:
     from parkmind.errors import ParkmindError
     from parkmind.scene.builtin import FAMILIES
-    from parkmind.scene.certify import certify_ladder, certify_scene, geometry_hash
+    from parkmind.bench.certify import certify_ladder, certify_scene, geometry_hash
 
     name, family, params = sample
     t0 = time.perf_counter()

@@ -1,11 +1,13 @@
-"""File front door: :func:`load_scene` reads a built-in name, a scene ``.json`` or a TPCAP
-``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world frame)."""
+"""File front door: :func:`load_scene` (:mod:`~parkmind.io.reader`) reads a built-in name, a scene
+``.json`` or a TPCAP ``.csv`` case; :mod:`~parkmind.io.scene_json` also writes scene JSON (world
+frame); :mod:`~parkmind.io.files` holds the file helpers the readers share."""
 
 from parkmind.lazy import lazy_exports
 
 # PEP 562: each name is imported from its module on first use, so importing the package is cheap
 __getattr__, __dir__ = lazy_exports(__name__, {
-    "parkmind.io.reader": ("SUFFIXES", "load_scene", "read_text"),
+    "parkmind.io.files": ("read_json_object", "read_text"),
+    "parkmind.io.reader": ("SUFFIXES", "load_scene"),
     "parkmind.io.results": (
         "read_result_json",
         "reference_from_result",
@@ -29,6 +31,7 @@ __all__ = [
     "WORKSPACE_MARGIN",
     "load_scene",
     "parse_tpcap",
+    "read_json_object",
     "read_result_json",
     "read_scene_json",
     "reference_from_result",

@@ -5,6 +5,10 @@ The format is chosen from the file suffix (as commonroad-io's ``file_reader`` do
 sniffing the content. A spec that is not a path to an existing file and has no separator is
 looked up as a built-in scene name. Every failure is a :class:`~parkmind.errors.ParkmindError`
 whose message names the file and says what to do.
+
+The readers (:mod:`~parkmind.io.scene_json`, :mod:`~parkmind.io.tpcap`) import only the file
+helpers of :mod:`parkmind.io.files`, never this module, so the front door imports them without a
+cycle (commonroad-io's common/reader split).
 """
 
 from __future__ import annotations
@@ -13,55 +17,17 @@ import os
 from pathlib import Path
 
 from parkmind.errors import SceneFormatError, UnknownPresetError
+from parkmind.io.files import read_json_object, read_text
+from parkmind.io.scene_json import read_scene_json
+from parkmind.io.tpcap import read_tpcap_csv
 from parkmind.scene.scene import Scene
+
+__all__ = ["SUFFIXES", "load_scene", "read_json_object", "read_text"]
 
 #: file suffix (lower case) -> human name of the format; the dispatch is in :func:`load_scene`
 SUFFIXES: dict[str, str] = {".json": "scene JSON", ".csv": "TPCAP case CSV"}
 
 _HOW_TO = "pass a .json scene file, a TPCAP .csv case or a built-in scene name (`parkmind scenes list` shows them)"
-
-
-def read_json_object(path: str | os.PathLike, *, kind: str) -> dict:
-    """Read a JSON file that must hold one object (result files, knowledge bases); every problem
-    becomes a :class:`SceneFormatError` naming the file (line and column for syntax errors)."""
-    import json
-
-    text = read_text(path, kind=kind)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-                               source=str(path)) from None
-    if not isinstance(data, dict):
-        raise SceneFormatError(f"a {kind} file must hold a JSON object", source=str(path))
-    return data
-
-
-def read_text(path: str | os.PathLike, *, kind: str) -> str:
-    """Read a UTF-8 text file, turning every I/O problem into a :class:`SceneFormatError`
-    that names the file (``kind`` says what the file should be, e.g. ``"scene JSON"``)."""
-    p = Path(path)
-    source = str(p)
-    if not p.exists():
-        raise SceneFormatError(
-            f"no such file (looked in {p.resolve().parent}); check the path of the {kind} file",
-            source=source,
-        )
-    if p.is_dir():
-        raise SceneFormatError(f"is a directory; pass the {kind} file itself", source=source)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise SceneFormatError(
-            f"cannot read the file ({exc.strerror or exc}); check its permissions", source=source
-        ) from None
-    try:
-        return data.decode("utf-8-sig")  # tolerate a byte-order mark written by some editors
-    except UnicodeDecodeError as exc:
-        raise SceneFormatError(
-            f"is not UTF-8 text (undecodable byte at offset {exc.start}); is this really a {kind} file?",
-            source=source,
-        ) from None
 
 
 def load_scene(spec: str | os.PathLike) -> Scene:
@@ -84,12 +50,8 @@ def load_scene(spec: str | os.PathLike) -> Scene:
     path = Path(text)
     suffix = path.suffix.lower()
     if suffix == ".json":
-        from parkmind.io.scene_json import read_scene_json
-
         return read_scene_json(path)
     if suffix == ".csv":
-        from parkmind.io.tpcap import read_tpcap_csv
-
         return read_tpcap_csv(path)
     if path.is_dir():
         raise SceneFormatError(f"is a directory, not a scene; {_HOW_TO}", source=text)

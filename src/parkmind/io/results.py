@@ -17,6 +17,7 @@ import numpy as np
 
 from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
+from parkmind.io.files import read_json_object
 from parkmind.plan.schema import parse_plan
 from parkmind.plan.types import ManeuverPlan
 from parkmind.scene.scene import Scene
@@ -55,8 +56,6 @@ def write_result_json(data: dict, path: str | os.PathLike) -> Path:
 
 def read_result_json(path: str | os.PathLike) -> dict:
     """Read a result file as a dict (SceneFormatError when it is missing or not a JSON object)."""
-    from parkmind.io.reader import read_json_object
-
     return read_json_object(path, kind="result")
 
 

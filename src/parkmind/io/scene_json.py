@@ -34,7 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from shapely.geometry import Polygon
 
 from parkmind.errors import SceneFormatError, UnknownPresetError
-from parkmind.io.reader import read_text
+from parkmind.io.files import read_text
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import PRESETS, VehicleParams, vehicle_preset
 

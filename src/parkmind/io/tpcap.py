@@ -31,7 +31,7 @@ import numpy as np
 
 from parkmind.errors import SceneFormatError
 from parkmind.geometry.footprint import footprint_corners
-from parkmind.io.reader import read_text
+from parkmind.io.files import read_text
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import vehicle_preset
 

@@ -68,7 +68,7 @@ def knowledge_to_dict(kb: KnowledgeBase, description: str | None = None) -> dict
 
 def load_knowledge(path: str | Path) -> KnowledgeBase:
     """Read a knowledge-base file (errors name the file and the field)."""
-    from parkmind.io.reader import read_json_object
+    from parkmind.io.files import read_json_object
 
     data = read_json_object(path, kind="knowledge-base")
     return knowledge_from_dict(data, source=str(path))

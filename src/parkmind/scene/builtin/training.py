@@ -6,7 +6,7 @@ saw. :func:`sample_training` draws generator parameters for every family from
 holds easier and harder scenes than the 40 built-in ones — with ``random.Random(seed)``
 (deterministic across platforms and Python versions). :func:`parkmind.evolve.training.generate_training`
 keeps a sample only if a planner of the project certifies it (a validated reference trajectory,
-:mod:`parkmind.scene.certify`) and writes the manifest; the one shipped with parkmind is
+:mod:`parkmind.bench.certify`) and writes the manifest; the one shipped with parkmind is
 :data:`TRAINING_MANIFEST` (``train-<family>-NNN`` names, resolved by
 :func:`parkmind.scene.builtin.builtin_scene` like the built-in names, suite items ``train`` and
 ``train:<family>``). The 40 built-in scenes and the TPCAP cases are never in it.

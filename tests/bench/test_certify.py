@@ -1,4 +1,4 @@
-"""Feasibility certificates of the built-in suite (parkmind.scene.certify, `parkmind scenes certify`)."""
+"""Feasibility certificates of the built-in suite (parkmind.bench.certify, `parkmind scenes certify`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from parkmind.cli.main import app
 from parkmind.scene.builtin import FAMILIES, builtin_names, builtin_scene
-from parkmind.scene.certify import (
+from parkmind.bench.certify import (
     CERTIFICATE_DIR,
     CERTIFICATE_FORMAT,
     Tier,

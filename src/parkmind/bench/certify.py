@@ -24,7 +24,9 @@ version. :func:`check_certificate` re-validates a stored certificate on the curr
 planning. The built-in suite's certificates live in :data:`CERTIFICATE_DIR`
 (``parkmind scenes certify`` regenerates them; see docs/builtin-suite.md).
 
-Planners are imported lazily: loading and checking certificates needs only the validator.
+Planners are imported lazily: loading and checking certificates needs only the validator. The
+module lives in ``bench`` (not in ``scene``, whose data it certifies) because it runs the
+validator and the planners, which sit above ``scene`` in the layer order (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -41,13 +43,14 @@ import numpy as np
 
 from parkmind.errors import SceneFormatError
 from parkmind.plan.types import GroundedSegment
+from parkmind.scene import builtin
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import STATE_FIELDS, Trajectory
 from parkmind.validation import ValidationReport, compute_metrics, validate
 
 CERTIFICATE_FORMAT = "parkmind-certificate/1"
-CERTIFICATE_DIR = Path(__file__).resolve().parent / "builtin" / "certificates"
+CERTIFICATE_DIR = Path(builtin.__file__).resolve().parent / "certificates"  # data of the built-in suite
 DEFAULT_TIER_BUDGET = 60.0  # [s] budget of the ha-default tier (the bench's planning budget)
 GENEROUS_BUDGET = 300.0  # [s] budget of every generous tier
 TRAJECTORY_DIGITS = 6  # [-] decimals of the stored trajectory (1 um, 1 urad, 1 us): far below every validator tolerance
