@@ -89,6 +89,8 @@ def layer_violations(modules: dict[str, Path]) -> list[str]:
         if module in TOP:
             continue
         own = layer_of(module)
+        if own is None:
+            continue  # reported by test_the_layer_order_is_stated_and_covers_every_module
         for line, target, _ in imports(path, module):
             if target in TOP:
                 continue  # `from parkmind import __version__`
