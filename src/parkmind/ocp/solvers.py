@@ -30,6 +30,9 @@ class Ipopt:
     linear_solver: str = "mumps"
     max_wall_time: float = 30.0  # [s] per solver call: a safety net only (results must not depend on load)
     mu_strategy: str = "adaptive"  # barrier update; ~3x fewer iterations than "monotone" here
+    # MUMPS fill-reducing ordering: 0 = AMD; IPOPT's default 7 ("auto") costs more per iteration on
+    # these banded KKT systems for the same iterates (docs/performance.md, benchmarks/ipopt_options.py)
+    mumps_pivot_order: int = 0
     extra: Mapping[str, Any] = field(default_factory=dict)
 
     plugin = "ipopt"
@@ -43,6 +46,7 @@ class Ipopt:
             "ipopt.linear_solver": self.linear_solver,
             "ipopt.max_wall_time": float(self.max_wall_time),
             "ipopt.mu_strategy": self.mu_strategy,
+            "ipopt.mumps_pivot_order": int(self.mumps_pivot_order),
             "ipopt.sb": "yes",
             "print_time": False,
         }

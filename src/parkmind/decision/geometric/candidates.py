@@ -78,10 +78,17 @@ def arc_poses(pose, direction: int, kappa: float, length: float, step: float) ->
     x, y, th = (float(v) for v in pose)
     n = max(1, int(math.ceil(length / step)))
     s = direction * length * np.arange(0, n + 1) / n
+    out = np.empty((n + 1, 3))  # filled column by column: column_stack costs more than the arithmetic here
     if abs(kappa) < 1e-12:
-        return np.column_stack([x + s * math.cos(th), y + s * math.sin(th), np.full(n + 1, th)])
+        out[:, 0] = x + s * math.cos(th)
+        out[:, 1] = y + s * math.sin(th)
+        out[:, 2] = th
+        return out
     ths = th + kappa * s
-    return np.column_stack([x + (np.sin(ths) - math.sin(th)) / kappa, y - (np.cos(ths) - math.cos(th)) / kappa, ths])
+    out[:, 0] = x + (np.sin(ths) - math.sin(th)) / kappa
+    out[:, 1] = y - (np.cos(ths) - math.cos(th)) / kappa
+    out[:, 2] = ths
+    return out
 
 
 def _free_prefix(free: FreeSpace, poses: np.ndarray, margin: float, relief: float) -> int:

@@ -37,7 +37,10 @@ def _mod(x):
     """Angle in [0, 2 pi), with values within ``SNAP`` below 2 pi snapped to 0 (as OMPL's
     ``mod2pi``): an exact arc must not turn into a full loop by rounding."""
     m = np.mod(x, TWO_PI)
-    return np.where(TWO_PI - m < SNAP, 0.0, m)
+    if np.ndim(m) == 0:
+        return np.where(TWO_PI - m < SNAP, 0.0, m)
+    m[TWO_PI - m < SNAP] = 0.0  # in place: m is a fresh array
+    return m
 
 
 def _words(alpha, beta, d):
@@ -72,13 +75,13 @@ def _words(alpha, beta, d):
         # RLR
         c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0
         ok = np.abs(c) <= 1.0
-        p = _mod(TWO_PI - np.arccos(np.clip(c, -1.0, 1.0)))
+        p = _mod(TWO_PI - np.arccos(np.minimum(np.maximum(c, -1.0), 1.0)))  # = np.clip, without its overhead
         t = _mod(alpha - np.arctan2(ca - cb, d - sa + sb) + 0.5 * p)
         out[4] = np.where(ok, [t, p, _mod(alpha - beta - t + p)], np.nan)
         # LRL
         c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sb - sa)) / 8.0
         ok = np.abs(c) <= 1.0
-        p = _mod(TWO_PI - np.arccos(np.clip(c, -1.0, 1.0)))
+        p = _mod(TWO_PI - np.arccos(np.minimum(np.maximum(c, -1.0), 1.0)))
         t = _mod(-alpha - np.arctan2(ca - cb, d + sa - sb) + 0.5 * p)
         out[5] = np.where(ok, [t, p, _mod(beta - alpha - t + p)], np.nan)
     return out
@@ -133,4 +136,6 @@ def _advance(p: np.ndarray, turn: np.ndarray, length: np.ndarray, radius: float)
     with np.errstate(invalid="ignore", divide="ignore"):
         xs = np.where(straight, x + length * np.cos(th), x + radius * turn * (np.sin(th1) - np.sin(th)))
         ys = np.where(straight, y + length * np.sin(th), y - radius * turn * (np.cos(th1) - np.cos(th)))
-    return np.column_stack([xs, ys, th1])
+    out = np.empty((len(xs), 3))
+    out[:, 0], out[:, 1], out[:, 2] = xs, ys, th1
+    return out

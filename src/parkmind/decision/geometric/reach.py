@@ -148,8 +148,8 @@ class FreeSpace:
         j = np.floor(u[..., 0]).astype(int)
         i = np.floor(u[..., 1]).astype(int)
         inside = (j >= 0) & (j < nx - 1) & (i >= 0) & (i < ny - 1)
-        j = np.clip(j, 0, nx - 2)
-        i = np.clip(i, 0, ny - 2)
+        j = np.minimum(np.maximum(j, 0), nx - 2)  # = np.clip, without its overhead (called thousands of times)
+        i = np.minimum(np.maximum(i, 0), ny - 2)
         tx = u[..., 0] - j
         ty = u[..., 1] - i
         out = (1 - ty) * ((1 - tx) * v[i, j] + tx * v[i, j + 1]) + ty * ((1 - tx) * v[i + 1, j] + tx * v[i + 1, j + 1])
@@ -163,7 +163,11 @@ class FreeSpace:
         j = np.rint(u[..., 0]).astype(np.int64)
         i = np.rint(u[..., 1]).astype(np.int64)
         inside = (j >= 0) & (j < nx) & (i >= 0) & (i < ny)
-        return np.clip(i, 0, ny - 1), np.clip(j, 0, nx - 1), inside
+        np.maximum(i, 0, out=i)
+        np.minimum(i, ny - 1, out=i)
+        np.maximum(j, 0, out=j)
+        np.minimum(j, nx - 1, out=j)
+        return i, j, inside
 
     def _free_grid(self, margin: float) -> np.ndarray:
         key = round(float(margin), 6)
@@ -187,8 +191,10 @@ class FreeSpace:
         j = np.rint(u).astype(np.int64)
         i = np.rint(v).astype(np.int64)
         off = (j < 0) | (j >= nx) | (i < 0) | (i >= ny)
-        np.clip(j, 0, nx - 1, out=j)
-        np.clip(i, 0, ny - 1, out=i)
+        np.maximum(j, 0, out=j)
+        np.minimum(j, nx - 1, out=j)
+        np.maximum(i, 0, out=i)
+        np.minimum(i, ny - 1, out=i)
         return np.any(self._hit_grid[i, j] | off, axis=1)
 
     def free_many(self, poses: np.ndarray, margins: np.ndarray, hotspots: tuple[HotSpot, ...] = (),
@@ -203,17 +209,27 @@ class FreeSpace:
         i, j, inside = self._grid_index(pts)
         nc = self._n_cover
         sure_hit = np.any(self._hit_grid[i[:, nc:], j[:, nc:]] | ~inside[:, nc:], axis=1)
-        sure_free = np.zeros(len(poses), dtype=bool)
-        for m in np.unique(margins):
-            sel = margins == m
-            grid = self._free_grid(float(m))
-            sure_free[sel] = np.all(grid[i[sel, :nc], j[sel, :nc]] & inside[sel, :nc], axis=1)
+        uniform = len(poses) > 0 and margins[0] == margins.min() == margins.max()  # the common case: one margin
+        if uniform:
+            grid = self._free_grid(float(margins[0]))
+            sure_free = np.all(grid[i[:, :nc], j[:, :nc]] & inside[:, :nc], axis=1)
+        else:
+            sure_free = np.zeros(len(poses), dtype=bool)
+            for m in np.unique(margins):
+                sel = margins == m
+                grid = self._free_grid(float(m))
+                sure_free[sel] = np.all(grid[i[sel, :nc], j[sel, :nc]] & inside[sel, :nc], axis=1)
         ok = sure_free & ~sure_hit
         hotspot_ok = self._hotspots_ok(poses, hotspots) if hotspots else np.ones(len(poses), dtype=bool)
         ok &= hotspot_ok
         if stop_on_collision and (np.any(sure_hit) or not np.all(hotspot_ok)):
             return ok
         todo = ~sure_free & ~sure_hit & hotspot_ok
+        if uniform:
+            if np.any(todo):
+                sel = np.flatnonzero(todo)
+                ok[sel] = in_cfree_many(self.grown(float(margins[0])), poses[sel])
+            return ok
         for m in np.unique(margins[todo]):
             sel = np.flatnonzero(todo & (margins == m))
             ok[sel] = in_cfree_many(self.grown(float(m)), poses[sel])
