@@ -69,6 +69,19 @@ def test_the_geometric_reviser_proposes_in_order_and_skips_what_was_tried():
     assert reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=tried)).exhausted
 
 
+def test_a_tried_candidate_whose_description_quoted_other_patterns_is_not_proposed_again():
+    # the dossier's patterns grow with each rejected candidate, and the entry's description quotes
+    # them: the same lever with new words is the same candidate (seen in the shipped evolution:
+    # segment_cap:10 proposed twice for train-dead-end-002)
+    item = _item("garage-04")
+    reviser = GeometricReviser()
+    first = reviser.revise(RevisionRequest(item, KnowledgeBase())).delta.to_dict()
+    reworded = dict(first, operations=[dict(op, entry=dict(op["entry"], scene_description="other words"))
+                                       for op in first["operations"]])
+    second = reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=({"delta": reworded},)))
+    assert "segment_cap:12" in second.delta.operations[0].entry.allowed[0]
+
+
 def test_an_entry_that_misses_the_scene_on_its_bounds_is_widened_and_two_are_merged():
     features = scene_features(builtin_scene("garage-04"))
     tight = [Predicate("goal_kind", ("garage",)), Predicate("goal_lateral_free", high=features.goal_lateral_free - 0.3)]

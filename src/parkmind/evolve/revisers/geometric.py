@@ -270,6 +270,11 @@ def _description(features: dict, why: str, scene: str) -> str:
 
 
 def _delta_key(delta: dict | None) -> str:
+    """What a delta does, without its words: two deltas that differ only in an entry's
+    ``scene_description`` (which quotes the dossier's latest patterns) are the same candidate."""
     import json
 
-    return json.dumps(delta.get("operations") if delta else None, sort_keys=True)
+    operations = [dict(op, entry={k: v for k, v in op["entry"].items() if k != "scene_description"})
+                  if isinstance(op.get("entry"), dict) else op
+                  for op in (delta.get("operations") or [] if delta else [])]
+    return json.dumps(operations, sort_keys=True)
