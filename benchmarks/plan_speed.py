@@ -59,7 +59,7 @@ def child(spec: str, planner: str, budget: float) -> dict:
         for seg in attempt.get("segments") or []:
             tries = (seg.get("diagnostics") or {}).get("tries") or []
             segments.append(float(seg.get("solve_time") or 0.0) + sum(float(t.get("build_time") or 0.0) for t in tries))
-    if data.get("attempts") is not None:
+    if data.get("attempts"):  # se-llm-ocp; a baseline has no decider
         decide = sum(float(a["timing"].get("decide", 0.0)) for a in data["attempts"])
     plan = data.get("plan") or {}
     signature = [(s.get("mode"), [round(float(v), 3) for v in s.get("anchor", [])]) for s in plan.get("segments", [])]
@@ -102,7 +102,7 @@ def compare(args) -> None:
     if args.suite:
         from parkmind.bench.suite import resolve_suite
 
-        specs += [("tpcap" if e.spec.lower().endswith(".csv") else "builtin", e.scene_id, e.spec)
+        specs += [("tpcap" if e.spec.lower().endswith(".csv") else "builtin", e.id, e.spec)
                   for e in resolve_suite(args.suite)]
     if args.tpcap:
         cases = sorted(Path(args.tpcap).glob("Case*.csv"), key=lambda p: int(p.stem[4:]) if p.stem[4:].isdigit() else 0)
