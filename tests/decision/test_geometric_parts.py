@@ -47,6 +47,29 @@ def test_fast_free_test_agrees_with_the_exact_one(bay):
     assert not np.any(free.surely_hit(poses[exact]))  # "surely colliding" never flags a free pose
 
 
+def test_one_margin_fast_path_equals_the_per_margin_path(bay):
+    """free_many's shortcut for one shared margin (issue 18) gives what the general path gives:
+    the same poses tested with a second margin mixed in (so the general path runs)."""
+    scene, free, _ = bay
+    rng = np.random.default_rng(5)
+    x0, y0, x1, y1 = scene.bounds
+    poses = np.column_stack([rng.uniform(x0, x1, 2000), rng.uniform(y0, y1, 2000), rng.uniform(-3.2, 3.2, 2000)])
+    for margin in (0.0, 0.1, 0.3):
+        uniform = free.free_many(poses, np.full(len(poses), margin))
+        mixed = free.free_many(np.vstack([poses, poses[:1]]), np.append(np.full(len(poses), margin), margin + 0.2))
+        assert np.array_equal(uniform, mixed[:-1])
+        assert 0 < np.count_nonzero(uniform) < len(poses)  # both outcomes occur: the check can fail
+
+
+def test_arc_poses_straight_and_curved_layout():
+    straight = arc_poses((1.0, 2.0, 0.5), 1, 0.0, 2.0, 0.5)
+    assert straight.shape == (5, 3)
+    assert np.allclose(straight[:, 2], 0.5)
+    assert np.allclose(straight[-1, :2], [1.0 + 2.0 * math.cos(0.5), 2.0 + 2.0 * math.sin(0.5)])
+    curved = arc_poses((0.0, 0.0, 0.0), 1, 0.5, math.pi, 0.1)
+    assert np.allclose(curved[-1], [2.0, 2.0, math.pi / 2])  # a quarter circle of radius 2 m to the left
+
+
 def test_reachability_of_a_clear_and_of_a_blocked_connection(bay):
     scene, free, conn = bay
     start = scene.start.as_array()
