@@ -7,7 +7,10 @@ decider and reviser, 12 candidate deltas, 3 per failure, 2 workers (docs/knowled
     python benchmarks/evolve_shipped.py --kb /tmp/shipped.json          # ~25-45 min on 2 cores
     python benchmarks/evolve_shipped.py --kb /tmp/shipped.json --resume # after Ctrl-C / kill -9
 
-Extra arguments are passed to ``parkmind evolve`` unchanged; ``--per-family N`` changes the subset.
+Extra arguments are passed to ``parkmind evolve`` unchanged; ``--per-family N`` changes the subset,
+and ``--print-suite`` only prints it (Table II on the training suite, docs/knowledge.md §6)::
+
+    parkmind bench --suite "$(python benchmarks/evolve_shipped.py --print-suite --per-family 4)" ...
 """
 
 from __future__ import annotations
@@ -27,7 +30,11 @@ def subset_suite(per_family: int) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--per-family", type=int, default=8, help="training scenes per family (default 8)")
+    parser.add_argument("--print-suite", action="store_true", help="print the suite spec and exit")
     args, rest = parser.parse_known_args()
+    if args.print_suite:
+        print(subset_suite(args.per_family))
+        return 0
     defaults = {"--budget": "12", "--per-trigger": "3", "--workers": "2"}
     command = [sys.executable, "-m", "parkmind", "evolve", "--suite", subset_suite(args.per_family)]
     for flag, value in defaults.items():
