@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
+from parkmind import jsonio
 from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
 
@@ -62,7 +63,7 @@ def read_records(path: str | os.PathLike) -> RecordFile:
             continue
         last = i == last_line
         try:
-            rec = json.loads(raw.decode("utf-8"))
+            rec = jsonio.loads(raw.decode("utf-8"))
             if not isinstance(rec, dict) or "run_key" not in rec:
                 raise ValueError("not a record object with a run_key")
         except (ValueError, UnicodeDecodeError) as exc:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from parkmind import jsonio
 from parkmind.bench.records import RecordWriter, read_records
 from parkmind.errors import ConfigError
 from parkmind.knowledge.base import KnowledgeBase
@@ -51,7 +52,7 @@ def _read_jsonl(path: Path, key: str) -> list[dict]:
         if not raw.strip():
             continue
         try:
-            rec = json.loads(raw.decode("utf-8"))
+            rec = jsonio.loads(raw.decode("utf-8"))
         except (ValueError, UnicodeDecodeError):
             if i == last:
                 continue  # written while the process was killed

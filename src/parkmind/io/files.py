@@ -8,10 +8,10 @@ readers (no import cycle).
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 
+from parkmind import jsonio
 from parkmind.errors import SceneFormatError
 
 
@@ -20,10 +20,10 @@ def read_json_object(path: str | os.PathLike, *, kind: str) -> dict:
     becomes a :class:`SceneFormatError` naming the file (line and column for syntax errors)."""
     text = read_text(path, kind=kind)
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SceneFormatError(f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-                               source=str(path)) from None
+        data = jsonio.loads(text)
+    except jsonio.JsonInputError as exc:
+        detail = f"malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}" if exc.syntax else exc.detail
+        raise SceneFormatError(detail, source=str(path)) from None
     if not isinstance(data, dict):
         raise SceneFormatError(f"a {kind} file must hold a JSON object", source=str(path))
     return data

@@ -33,6 +33,7 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from shapely.geometry import Polygon
 
+from parkmind import jsonio
 from parkmind.errors import SceneFormatError, UnknownPresetError
 from parkmind.io.files import read_text
 from parkmind.scene.scene import Scene
@@ -42,6 +43,8 @@ Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]  # no bools, 
 Text = Annotated[str, Field(strict=True)]
 Vertex = tuple[Number, Number]  # [x, y] [m]
 PoseList = tuple[Number, Number, Number]  # [x, y, theta] [m, m, rad]
+
+MAX_SCENE_CHARS = 64 * 2**20  # [characters] largest scene JSON text accepted
 
 
 class SceneFile(BaseModel):
@@ -152,15 +155,9 @@ def scene_from_json(text: str, *, source: str | None = None, check: bool = True)
     if not text.strip():
         raise SceneFormatError('is empty; a scene JSON file holds one object {"name": ..., ...}', source=source)
     try:
-        data = json.loads(text, object_pairs_hook=_no_duplicate_keys)
-    except json.JSONDecodeError as exc:
-        raise SceneFormatError(
-            f"invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}", source=source
-        ) from None
-    except _DuplicateKey as exc:
-        raise SceneFormatError(
-            f"duplicate key {exc.args[0]!r} in a JSON object; keep only one", source=source
-        ) from None
+        data = jsonio.loads(text, max_bytes=MAX_SCENE_CHARS, nonfinite=True)  # fields name non-finite numbers
+    except jsonio.JsonInputError as exc:
+        raise SceneFormatError(exc.detail, source=source) from None
     return scene_from_dict(data, source=source, check=check)
 
 
@@ -199,19 +196,6 @@ def write_scene_json(scene: Scene, path: str | os.PathLike) -> None:
 
 
 # -- helpers -----------------------------------------------------------------------------------
-class _DuplicateKey(Exception):
-    pass
-
-
-def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict:
-    out: dict = {}
-    for key, value in pairs:
-        if key in out:
-            raise _DuplicateKey(key)
-        out[key] = value
-    return out
-
-
 def _json_type(value: Any) -> str:
     names = {dict: "an object", list: "a list", str: "a string", bool: "a boolean", type(None): "null"}
     return names.get(type(value), "a number" if isinstance(value, (int, float)) else type(value).__name__)

@@ -23,6 +23,7 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
+from parkmind import jsonio
 from parkmind.errors import KnowledgeFormatError
 from parkmind.knowledge.base import KnowledgeBase, KnowledgeEntry
 
@@ -81,10 +82,10 @@ def parse_delta(data: Any) -> Delta:
     """A :class:`Delta` from its JSON object (or text); KnowledgeFormatError says what is wrong."""
     if isinstance(data, str):
         try:
-            data = json.loads(data)
-        except json.JSONDecodeError as exc:
-            raise KnowledgeFormatError(f"the delta is not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") \
-                from None
+            data = jsonio.loads(data)
+        except jsonio.JsonInputError as exc:
+            why = f"{exc.msg} at line {exc.lineno}, column {exc.colno}" if exc.syntax else exc.detail
+            raise KnowledgeFormatError(f"the delta is not JSON ({why})") from None
     if not isinstance(data, dict):
         raise KnowledgeFormatError("a delta must be an object with 'operations'")
     unknown = sorted(set(data) - {"rationale", "operations"})

@@ -31,6 +31,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
 from shapely.geometry import Point
 
+from parkmind import jsonio
 from parkmind.errors import PlanFormatError
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene.pose import Pose, wrap_angle
@@ -133,9 +134,10 @@ def parse_plan(data: Any, scene: Scene, *, source: str | None = None,
     """
     if isinstance(data, (str, bytes, bytearray)):
         try:
-            data = json.loads(data)
-        except json.JSONDecodeError as exc:
-            raise _error([f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"], source) from None
+            data = jsonio.loads(data)
+        except jsonio.JsonInputError as exc:
+            detail = f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})" if exc.syntax else exc.detail
+            raise _error([detail], source) from None
     try:
         model = PlanModel.model_validate(data)
     except ValidationError as exc:

@@ -20,6 +20,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.ops import unary_union
 
+from parkmind.scene import limits
 from parkmind.errors import CollisionError, SceneFormatError
 from parkmind.scene.pose import Pose
 from parkmind.scene.vehicle import VehicleParams
@@ -131,16 +132,22 @@ class Scene:
             origin = choose_origin(raw) if raw.ndim == 2 and raw.shape[1] == 2 else (0.0, 0.0)
         except (TypeError, ValueError):
             origin = (0.0, 0.0)  # parse_polygon reports the problem precisely
+        limits.check_sizes(workspace, obstacles, source=source)
         ws = parse_polygon(workspace, field="workspace", source=source, origin=origin)
         obs = tuple(
             parse_polygon(o, field=f"obstacles[{i}]", source=source, origin=origin) for i, o in enumerate(obstacles)
         )
+        start_pose = parse_pose(start, field="start", source=source, origin=origin)
+        goal_pose = parse_pose(goal, field="goal", source=source, origin=origin)
+        shift = np.asarray(origin)
+        limits.check_extent(np.asarray(ws.exterior.coords) + shift, [np.asarray(o.exterior.coords) + shift for o in obs],
+                            {"start": start_pose.as_array(), "goal": goal_pose.as_array()}, source=source)
         scene = cls(
             name=str(name),
             workspace=ws,
             obstacles=obs,
-            start=parse_pose(start, field="start", source=source, origin=origin),
-            goal=parse_pose(goal, field="goal", source=source, origin=origin),
+            start=start_pose,
+            goal=goal_pose,
             vehicle=vehicle,
             family=family,
             params=MappingProxyType(dict(params or {})),

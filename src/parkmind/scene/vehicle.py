@@ -16,6 +16,11 @@ from parkmind.errors import SceneFormatError, UnknownPresetError
 
 Kinematics = Literal["bicycle", "diffdrive"]
 
+MIN_DIMENSION = 1.0e-3  # [m] smallest length, width, wheelbase, turning radius accepted
+MAX_DIMENSION = 100.0  # [m] largest length, width, wheelbase, turning radius accepted
+MAX_RATE = 1.0e3  # [m/s, m/s^2, rad/s] largest speed, acceleration and rate limits accepted
+STEER_RADIUS_TOL = 1.0e-3  # [-] relative disagreement allowed between max_steer and min_turning_radius
+
 
 @dataclass(frozen=True, slots=True)
 class VehicleParams:
@@ -62,6 +67,22 @@ class VehicleParams:
             )
         if self.min_turning_radius < 0.0:
             raise SceneFormatError("must be >= 0", field="vehicle.min_turning_radius")
+        for name in ("length", "width", "wheelbase") + (("min_turning_radius",) if self.kinematics == "bicycle" else ()):
+            value = getattr(self, name)
+            if not MIN_DIMENSION <= value <= MAX_DIMENSION:
+                raise SceneFormatError(f"must lie in [{MIN_DIMENSION}, {MAX_DIMENSION}] m, got {value!r}",
+                                       field=f"vehicle.{name}")
+        if self.kinematics == "bicycle" and self.rear_overhang + self.wheelbase > self.length:
+            raise SceneFormatError(
+                f"rear_overhang + wheelbase = {self.rear_overhang + self.wheelbase:.6g} m must not exceed the length "
+                f"{self.length:.6g} m (both axles inside the body)", field="vehicle.wheelbase")
+        if self.kinematics == "diffdrive" and self.wheelbase > self.width:
+            raise SceneFormatError(f"the track width must not exceed the width {self.width:.6g} m, got "
+                                   f"{self.wheelbase:.6g} m", field="vehicle.wheelbase")
+        for name in ("max_speed", "max_accel", "max_steer_rate", "max_yaw_rate"):
+            if getattr(self, name) > MAX_RATE:
+                raise SceneFormatError(f"must be at most {MAX_RATE:g}, got {getattr(self, name)!r}",
+                                       field=f"vehicle.{name}")
 
     # -- derived quantities -------------------------------------------------------------------
     @property
@@ -107,15 +128,24 @@ class VehicleParams:
         known = {f.name for f in fields(cls)}
         if "max_steer" in data:
             steer = data.pop("max_steer")
+            try:
+                radius = float(data["wheelbase"]) / math.tan(float(steer))
+            except (KeyError, TypeError, ValueError, ZeroDivisionError, OverflowError):
+                raise SceneFormatError(
+                    "max_steer needs a numeric wheelbase and a steering angle in (0, pi/2)",
+                    source=source,
+                    field="vehicle.max_steer",
+                ) from None
             if "min_turning_radius" not in data:
-                try:
-                    data["min_turning_radius"] = float(data["wheelbase"]) / math.tan(float(steer))
-                except (KeyError, TypeError, ValueError, ZeroDivisionError):
+                data["min_turning_radius"] = radius
+            else:
+                given = data["min_turning_radius"]
+                ok = isinstance(given, (int, float)) and not isinstance(given, bool) and math.isfinite(given)
+                if not ok or abs(float(given) - radius) > STEER_RADIUS_TOL * max(1.0, radius):
                     raise SceneFormatError(
-                        "max_steer needs a numeric wheelbase and a steering angle in (0, pi/2)",
-                        source=source,
-                        field="vehicle.max_steer",
-                    ) from None
+                        f"max_steer {float(steer):.6g} rad with wheelbase {float(data['wheelbase']):.6g} m means a "
+                        f"turning radius of {radius:.6g} m, but min_turning_radius is {given!r}; give one of the two, "
+                        "or values that agree", source=source, field="vehicle.max_steer")
         unknown = sorted(set(data) - known)
         if unknown:
             raise SceneFormatError(

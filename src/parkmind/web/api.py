@@ -23,6 +23,7 @@ from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
 from parkmind import __version__
+from parkmind import jsonio
 from parkmind.decision.registry import DECIDERS, decider_flag, make_decider
 from parkmind.errors import CollisionError, ConfigError, ParkmindError, SceneFormatError, UnknownPresetError, error_text
 from parkmind.geometry.summary import pose_summary, scene_summary
@@ -86,11 +87,11 @@ async def _json_body(request: Request) -> dict:
     if len(body) > limit:
         raise ApiError(413, f"request body of {len(body)} bytes is larger than the limit of {limit} bytes")
     try:
-        data = json.loads(body.decode("utf-8-sig"))
+        data = jsonio.loads(body.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise ApiError(400, "request body is not UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise ApiError(400, f"request body: invalid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except jsonio.JsonInputError as exc:
+        raise ApiError(400, f"request body: {exc.detail}") from None
     if not isinstance(data, dict):
         raise ApiError(400, "request body must be a JSON object")
     return data
@@ -178,7 +179,7 @@ def _parse_upload(filename: str, text: str) -> dict:
             scene = scene_from_json(text, source=filename)
         except CollisionError:
             # the file is well formed and only a pose collides: answer the poses and the scene, as for an edit
-            checked_scene(json.loads(text), source=filename)
+            checked_scene(jsonio.loads(text), source=filename)
             raise  # not reached: checked_scene raised the 422
         except ParkmindError as exc:
             raise domain_error(exc) from None

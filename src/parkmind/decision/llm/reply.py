@@ -42,6 +42,7 @@ from typing import Any
 
 from shapely.geometry import Point
 
+from parkmind import jsonio
 from parkmind.errors import PlanFormatError
 from parkmind.geometry import signed_clearance
 from parkmind.plan.schema import MAX_SEGMENTS, anchor_problems, parse_plan
@@ -118,9 +119,9 @@ def _balanced_objects(text: str):
 
 def _loads(text: str) -> tuple[Any, str | None]:
     try:
-        return json.loads(text), None
-    except json.JSONDecodeError as exc:
-        return None, f"{exc.msg} at line {exc.lineno}, column {exc.colno}"
+        return jsonio.loads(text), None
+    except jsonio.JsonInputError as exc:
+        return None, f"{exc.msg} at line {exc.lineno}, column {exc.colno}" if exc.syntax else exc.detail
 
 
 def _prefer(found: list[Any]) -> Any:

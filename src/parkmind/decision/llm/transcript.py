@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
+from parkmind import jsonio
 from parkmind.redact import MIN_SECRET_CHARS, REDACTED, redact_text
 from parkmind.errors import ParkmindError
 
@@ -175,12 +176,13 @@ def read_transcript(path: str | Path) -> Transcript:
     numbered = [(k + 1, s) for k, s in enumerate(lines) if s.strip()]
     for pos, (lineno, text) in enumerate(numbered):
         try:
-            record = json.loads(text)
-        except json.JSONDecodeError as exc:
-            if pos == len(numbered) - 1:
+            record = jsonio.loads(text)
+        except jsonio.JsonInputError as exc:
+            if exc.syntax and pos == len(numbered) - 1:
                 warnings.append(f"{path}:{lineno}: incomplete last line skipped ({exc.msg})")
                 continue
-            raise TranscriptError(f"{path}:{lineno}: not a JSON line ({exc.msg} at column {exc.colno})") from None
+            why = f"{exc.msg} at column {exc.colno}" if exc.syntax else exc.detail
+            raise TranscriptError(f"{path}:{lineno}: not a JSON line ({why})") from None
         if not isinstance(record, dict) or record.get("type") not in ("session", "call"):
             raise TranscriptError(f"{path}:{lineno}: expected an object with type 'session' or 'call'")
         fmt = record.get("format", TRANSCRIPT_FORMAT)
