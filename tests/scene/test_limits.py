@@ -22,7 +22,7 @@ def _base() -> dict:
     (lambda d: d["obstacles"].append([[3 + math.cos(a), -8 + math.sin(a)] for a in
                                       (2 * math.pi * i / 100_000 for i in range(100_000))]), "vertices"),
     (lambda d: d["obstacles"].append([[1e6, 1e6], [1e6 + 1, 1e6], [1e6, 1e6 + 1]]), "outside the workspace"),
-    (lambda d: d.__setitem__("workspace", [[-1e11, -1e11], [1e11, -1e11], [1e11, 1e11], [-1e11, 1e11]]), "coordinate"),
+    (lambda d: d.__setitem__("workspace", [[-1e12, -1e12], [1e12, -1e12], [1e12, 1e12], [-1e12, 1e12]]), "coordinate"),
     (lambda d: d.__setitem__("workspace", [[-1e5, -20], [1e5, -20], [1e5, 20], [-1e5, 20]]), "across"),
 ])
 def test_out_of_range_scenes_are_rejected(edit, fragment):

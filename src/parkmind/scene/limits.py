@@ -26,7 +26,7 @@ from parkmind.errors import SceneFormatError
 MAX_POLYGON_VERTICES = 5_000  # [-] vertices of one polygon (workspace or obstacle)
 MAX_TOTAL_VERTICES = 20_000  # [-] vertices of all polygons of a scene
 MAX_OBSTACLES = 2_000  # [-] obstacles of a scene
-MAX_COORDINATE = 1.0e10  # [m] |x|, |y| of any world coordinate (float spacing there: 2e-6 m)
+MAX_COORDINATE = 1.0e11  # [m] |x|, |y| of any world coordinate (float spacing there: 1.5e-5 m)
 MAX_EXTENT = 1.0e4  # [m] workspace width / height; obstacles within this of the workspace box
 MAX_ANGLE = 1.0e3  # [rad] |theta| of a pose
 

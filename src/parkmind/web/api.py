@@ -87,7 +87,7 @@ async def _json_body(request: Request) -> dict:
     if len(body) > limit:
         raise ApiError(413, f"request body of {len(body)} bytes is larger than the limit of {limit} bytes")
     try:
-        data = jsonio.loads(body.decode("utf-8-sig"))
+        data = jsonio.loads(body.decode("utf-8-sig"), nonfinite=True)  # the scene check names a non-finite field
     except UnicodeDecodeError:
         raise ApiError(400, "request body is not UTF-8 text") from None
     except jsonio.JsonInputError as exc:
