@@ -101,3 +101,30 @@ def test_help_texts_keep_units_and_brackets():
     plan_help = runner.invoke(app, ["plan", "--help"]).output
     assert "budget [s]" in " ".join(plan_help.split())
     assert "[x, y, theta]" in runner.invoke(app, ["solve", "--help"]).output
+
+
+def test_output_paths_are_checked_before_any_work(tmp_path):
+    plan = _write(tmp_path, "plan.json", GOOD_PLAN)
+    blocker = _write(tmp_path, "file", "not a folder")
+    for args in (["solve", "bay-reverse-01", str(plan), "--png", str(tmp_path / "x.bmp")],
+                 ["plan", "bay-reverse-01", "--png", str(tmp_path / "x.bmp")],
+                 ["plan", "bay-reverse-01", "--record", str(blocker / "t.jsonl")],
+                 ["plan", "bay-reverse-01", "--out", str(tmp_path)]):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2, (args, res.output)
+        assert "attempt" not in res.output  # nothing was planned
+
+
+def test_simulate_revalidates_a_tampered_result(tmp_path):
+    plan = _write(tmp_path, "plan.json", GOOD_PLAN)
+    out = tmp_path / "r.json"
+    assert runner.invoke(app, ["solve", "bay-reverse-01", str(plan), "--out", str(out)]).exit_code == 0
+    data = json.loads(out.read_text())
+    k = len(data["trajectory"]["y"]) // 2
+    data["trajectory"]["y"][k] -= 3.0  # into the parked cars; the file still says "success": true
+    bad = _write(tmp_path, "bad.json", data)
+    res = runner.invoke(app, ["simulate", "bay-reverse-01", str(bad)])
+    assert res.exit_code == 1 and "INVALID" in res.output
+    data["trajectory"]["y"][k] = "1.0"  # a string in an array is not converted silently
+    res = runner.invoke(app, ["validate", "bay-reverse-01", str(_write(tmp_path, "str.json", data))])
+    assert res.exit_code == 2 and "every entry must be a number" in res.output

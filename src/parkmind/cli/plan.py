@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from parkmind.cli.simulate import gif_path
+from parkmind.cli.simulate import gif_path, output_path, picture_path
 
 EXIT_OK, EXIT_FAILED = 0, 1
 
@@ -32,14 +32,14 @@ def plan_command(
                                           help="Adaptive terminal regions (Algorithm 1), or every endpoint a task goal."),
     kb: str = typer.Option("shipped", "--kb", help="Knowledge base: a JSON file, `shipped` (the evolved base that "
                                                    "ships with parkmind, default) or `empty` (zero-shot)."),
-    record: Optional[Path] = typer.Option(None, "--record", help="Write the LLM transcript (JSONL) here."),
+    record: Optional[Path] = typer.Option(None, "--record", callback=output_path, help="Write the LLM transcript (JSONL) here."),
     transcript: Optional[Path] = typer.Option(None, "--transcript", help="Transcript to replay (--decider replay)."),
     llm_timeout: float = typer.Option(60.0, "--llm-timeout", min=0.001,
                                       help="Timeout of one LLM request in seconds (--decider openai; cut to the time left)."),
     llm_retries: int = typer.Option(3, "--llm-retries", min=0,
                                     help="Retries of an LLM server fault (--decider openai; each within the budget)."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
-    png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", callback=output_path, help="Write the result JSON here."),
+    png: Optional[Path] = typer.Option(None, "--png", callback=picture_path, help="Write a picture of the trajectory (.png/.svg)."),
     simulate: bool = typer.Option(False, "--simulate", help="Execute the final trajectory in closed loop (Stanley-PID)."),
     gif: Optional[Path] = typer.Option(None, "--gif", callback=gif_path, help="With --simulate: animation of the run (.gif)."),
 ) -> None:

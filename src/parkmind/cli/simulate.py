@@ -13,6 +13,7 @@ validated, or no trajectory to execute), 2 bad input (the root group's ParkmindE
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Optional, Tuple
 
@@ -27,18 +28,33 @@ SIMULATION_FORMAT = "parkmind-simulation/1"
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
+def output_path(value: Optional[Path]) -> Optional[Path]:
+    """typer callback: a file this command will write, checked before any work is done (not a
+    folder; its folder exists or can be created, and is writable)."""
+    if value is None:
+        return value
+    if value.is_dir():
+        raise typer.BadParameter(f"{value} is a folder; give a file name")
+    folder = value.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise typer.BadParameter(f"{value}: cannot create a file there ({folder} is not a writable folder)")
+    return value
+
+
 def picture_path(value: Optional[Path]) -> Optional[Path]:
     """typer callback: a static picture path (.png, .svg or .pdf)."""
     if value is not None and value.suffix.lower() not in PICTURE_SUFFIXES:
         raise typer.BadParameter(f"{value}: picture format follows the suffix; use one of {', '.join(PICTURE_SUFFIXES)}")
-    return value
+    return output_path(value)
 
 
 def gif_path(value: Optional[Path]) -> Optional[Path]:
     """typer callback: an animation path (.gif)."""
     if value is not None and value.suffix.lower() != ".gif":
         raise typer.BadParameter(f"{value}: animations are written as GIF; use the suffix .gif")
-    return value
+    return output_path(value)
 
 
 def summary_lines(scene: Scene, sim) -> list[str]:
@@ -98,7 +114,7 @@ def draw(scene: Scene, reference: Trajectory, sim, *, png: Path | None = None, g
 def simulate_command(
     scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
     result: Path = typer.Argument(..., help="A result JSON written by `parkmind solve --out` or `parkmind plan --out`."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the simulation JSON here."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", callback=output_path, help="Write the simulation JSON here."),
     gif: Optional[Path] = typer.Option(None, "--gif", callback=gif_path, help="Write an animation of the run (.gif)."),
     png: Optional[Path] = typer.Option(None, "--png", callback=picture_path,
                                        help="Write a picture of reference vs executed path (.png/.svg/.pdf)."),
@@ -122,6 +138,16 @@ def simulate_command(
     if reference is None:
         typer.echo(f"FAILED: nothing to execute: the result has no trajectory ({data.get('message') or 'planning failed'})")
         raise typer.Exit(EXIT_FAILED)
+    if validated:  # the file's word is not enough: re-run the validator on its trajectory
+        from parkmind.io import result_plan_and_trajectory
+        from parkmind.validation.recheck import recheck_result
+
+        plan = None if data.get("plan") is None else result_plan_and_trajectory(data, sc, source=str(result))[0]
+        report = recheck_result(sc, plan, reference)
+        if not report.ok:
+            validated = False
+            typer.echo(f"note: {result} says success, but its trajectory is INVALID ({report.summary()}); "
+                       "executing it as an invalid plan", err=True)
     params = ControllerParams()
     disturbances = Disturbances(initial_offset=initial_offset, steering_bias=steering_bias)
     sim = execute(sc, reference, plan_validated=validated, params=params, disturbances=disturbances)

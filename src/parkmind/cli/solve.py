@@ -10,6 +10,8 @@ from typing import Optional
 
 import typer
 
+from parkmind.cli.simulate import output_path, picture_path
+
 EXIT_OK, EXIT_FAILED = 0, 1
 
 
@@ -28,8 +30,9 @@ def _print_result(result) -> None:
 def solve_command(
     scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
     plan: Path = typer.Argument(..., help="Maneuver plan JSON: {\"segments\": [{\"anchor\": [x, y, theta], \"mode\": ..., \"rationale\": ...}]}"),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
-    png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", callback=output_path, help="Write the result JSON here."),
+    png: Optional[Path] = typer.Option(None, "--png", callback=picture_path,
+                                       help="Write a picture of the trajectory (.png/.svg/.pdf)."),
     soft_constraints: bool = typer.Option(True, "--soft-constraints/--no-soft-constraints",
                                           help="Adaptive terminal regions (Algorithm 1), or every endpoint a task goal."),
 ) -> None:

@@ -23,6 +23,9 @@ from parkmind.plan.types import ManeuverPlan
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import STATE_FIELDS, Trajectory
 
+MAX_KNOTS = 200_000  # [-] knots of a result trajectory accepted (a 60 s plan has a few hundred)
+_NONE = object()
+
 
 def json_ready(value: Any) -> Any:
     """Strict-JSON form: numpy scalars/arrays to Python, NaN/inf to None, tuples to lists."""
@@ -76,6 +79,18 @@ def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) ->
     missing = [k for k in STATE_FIELDS if k not in traj]
     if missing:
         raise SceneFormatError(f"missing arrays {missing}", source=source, field="trajectory")
+    for k in STATE_FIELDS:
+        values = traj[k]
+        if not isinstance(values, list):
+            raise SceneFormatError(f"{k!r} must be an array of numbers", source=source, field="trajectory")
+        if len(values) > MAX_KNOTS:
+            raise SceneFormatError(f"{k!r} has {len(values)} knots; at most {MAX_KNOTS} are accepted", source=source,
+                                   field="trajectory")
+        bad = next((v for v in values if not (v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)))),
+                   _NONE)
+        if bad is not _NONE:
+            raise SceneFormatError(f"{k!r} holds {bad!r}; every entry must be a number (or null)", source=source,
+                                   field="trajectory")
     try:
         arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in STATE_FIELDS}
         arrays["segment"] = traj.get("segment")
