@@ -271,3 +271,19 @@ def test_depth_is_minimal_and_sufficient(cx, cy, w, h, rot, theta, shape):
         assert np.all(shapely.intersects(np.array(polys), obstacle))
     # batched (separating axes for convex shapes) agrees
     assert clearance_matrix(scene, [pose])[0, 0] == pytest.approx(c.value, abs=1e-9)
+
+
+def test_convex_depth_with_a_repeated_vertex_is_finite():
+    """A zero-length edge (repeated vertex) has no normal: no nan, no RuntimeWarning."""
+    import warnings
+
+    import numpy as np
+
+    from parkmind.geometry import clearance
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    corners = np.array([[[0.4, 0.4], [0.6, 0.4], [0.6, 0.6], [0.4, 0.6]]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        depth = clearance._convex_depths(corners, square)
+    assert np.all(np.isfinite(depth)) and depth[0] > 0.0

@@ -168,7 +168,9 @@ def _convex_depths(corners: np.ndarray, vertices: np.ndarray) -> np.ndarray:
     over them is the distance from the reference point to its boundary."""
     e_obs = np.roll(vertices, -1, axis=0) - vertices  # (n, 2)
     n_obs = np.stack([e_obs[:, 1], -e_obs[:, 0]], axis=-1)
-    n_obs /= np.linalg.norm(n_obs, axis=-1, keepdims=True)
+    length = np.linalg.norm(n_obs, axis=-1)
+    keep = length > 0.0  # a repeated vertex has no edge normal (it would be 0/0 = nan)
+    n_obs = n_obs[keep] / length[keep, None]
     e_fp = corners[:, [1, 3], :] - corners[:, [0, 0], :]  # the two edge directions, (K, 2, 2)
     n_fp = np.stack([e_fp[..., 1], -e_fp[..., 0]], axis=-1)
     n_fp /= np.linalg.norm(n_fp, axis=-1, keepdims=True)
