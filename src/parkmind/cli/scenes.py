@@ -143,7 +143,7 @@ def show_scene(
     json_out: Optional[Path] = typer.Option(
         None, "--json", help="Write the summary plus the scene (world frame) as JSON here."
     ),
-    size: int = typer.Option(768, "--size", min=128, help="Picture size: longer side in pixels."),
+    size: int = typer.Option(768, "--size", min=128, max=8192, help="Picture size: longer side in pixels (128..8192)."),
     rho_cap: Optional[float] = typer.Option(
         None, "--rho-cap", min=0.0, help="Cap of the clearance radius rho [m] (default: RHO_CAP of geometry.summary, 1 m)."
     ),
