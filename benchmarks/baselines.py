@@ -119,11 +119,20 @@ def table(records: list[dict]) -> str:
         bi = [r for r in rs if r["family"] != "tpcap"]
         tp = [r for r in rs if r["family"] == "tpcap"]
         ok = [r for r in rs if r["success"] and r["metrics"]]
-        m = lambda key: _mean([r["metrics"][key] for r in ok])  # noqa: E731
         times = [r["timing"]["total"] for r in rs]
-        succ = lambda g: f"{sum(r['success'] for r in g)}/{len(g)} ({100.0 * sum(r['success'] for r in g) / len(g):.1f} %)" if g else "-"  # noqa: E731
+
+        def m(key, ok=ok):
+            return _mean([r["metrics"][key] for r in ok])
+
+        def succ(group):
+            if not group:
+                return "-"
+            solved = sum(r["success"] for r in group)
+            return f"{solved}/{len(group)} ({100.0 * solved / len(group):.1f} %)"
+
         lines.append(
-            f"| {name} | {succ(bi)} | {succ(tp)} | {_fmt(m('gear_shifts'), '.3f')} | {_fmt(m('mean_abs_curvature'), '.3f')} | "
+            f"| {name} | {succ(bi)} | {succ(tp)} | {_fmt(m('gear_shifts'), '.3f')} | "
+            f"{_fmt(m('mean_abs_curvature'), '.3f')} | "
             f"{_fmt(m('max_abs_dcurvature_ds'), '.3f')} | {_fmt(m('terminal_position_error'), '.1e')} | "
             f"{_fmt(m('terminal_heading_error_deg'), '.1e')} | {statistics.median(times):.2f} / {p95(times):.2f} |")
     statuses = {}

@@ -20,12 +20,11 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
+from parkmind.bench.certify import fine_search_options, finer_search_options
 from parkmind.ocp.segment import D_SAFE
 from parkmind.plan.schema import MAX_SEGMENTS
 from parkmind.scene.builtin import builtin_names, builtin_scene
-from parkmind.bench.certify import fine_search_options, finer_search_options
 from parkmind.search import plan_hybrid_astar
-
 
 SEARCHES = {"fine": fine_search_options, "finer": finer_search_options}
 

@@ -26,7 +26,6 @@ import time
 import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
-
 from shapely.ops import unary_union
 
 from parkmind.geometry.footprint import body_corners, footprints

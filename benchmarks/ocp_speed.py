@@ -28,8 +28,8 @@ import time
 
 import numpy as np
 
-from parkmind.geometry.cspace import in_cfree_many
 from parkmind.geometry.clearance import clearances
+from parkmind.geometry.cspace import in_cfree_many
 from parkmind.ocp import Ipopt, solve_segment
 from parkmind.ocp.grounding import ground_plan
 from parkmind.ocp.model import simulate
@@ -71,7 +71,7 @@ def sample_segments(scene, rng, count: int, tries: int = 300, tight: bool = Fals
     out = []
     start = scene.start.as_array()
     goal = scene.goal.as_array()
-    for k in range(tries):
+    for _ in range(tries):
         if len(out) >= count:
             break
         final = len(out) % 2 == 1

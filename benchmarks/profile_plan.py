@@ -100,7 +100,8 @@ def main() -> None:
         print(f"{name:16s} {'validated' if run['success'] else 'FAILED   '} cpu {run['cpu']:6.2f} s  "
               + "  ".join(f"{k.split(': ')[-1]} {v:.2f}" for k, v in run["phases"].items()), file=sys.stderr, flush=True)
     lines = [f"cProfile of `parkmind plan` (geometric decider, shipped knowledge, budget {args.budget:g} s), "
-             f"{len(runs)} built-in scenes, one fresh process each; CPU seconds under the profiler (cumulative per phase; nested phases overlap).", ""]
+             f"{len(runs)} built-in scenes, one fresh process each; CPU seconds under the profiler "
+             "(cumulative per phase; nested phases overlap).", ""]
     lines += ["| scene | validated | CPU [s] | " + " | ".join(PHASES) + " |", "| --- " * (3 + len(PHASES)) + "|"]
     for run in runs:
         lines.append(f"| {run['scene']} | {'yes' if run['success'] else 'no'} | {run['cpu']:.2f} | "

@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from parkmind.cli.main import app
-from parkmind.scene.builtin import FAMILIES, builtin_names, builtin_scene
 from parkmind.bench.certify import (
     CERTIFICATE_DIR,
     CERTIFICATE_FORMAT,
@@ -22,6 +20,8 @@ from parkmind.bench.certify import (
     load_certificate,
     write_certificate,
 )
+from parkmind.cli.main import app
+from parkmind.scene.builtin import FAMILIES, builtin_names, builtin_scene
 from parkmind.validation import validate
 
 NAMES = builtin_names()

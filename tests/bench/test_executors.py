@@ -3,7 +3,15 @@ import sys
 
 import pytest
 
-from parkmind.bench import BenchConfig, InlineExecutor, LocalExecutor, make_executor, read_records, run_bench, stable_view
+from parkmind.bench import (
+    BenchConfig,
+    InlineExecutor,
+    LocalExecutor,
+    make_executor,
+    read_records,
+    run_bench,
+    stable_view,
+)
 from parkmind.bench.executors import RAY_MISSING, RayExecutor
 from parkmind.bench.records import RECORDS_FILE
 from parkmind.errors import ConfigError

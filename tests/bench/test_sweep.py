@@ -40,7 +40,7 @@ def test_resume_after_a_kill_runs_only_the_unfinished(tmp_path):
     assert first.tally.done == 3 and first.tally.validated == 3
     path = out / RECORDS_FILE
     lines = path.read_text().splitlines()
-    original = {json.loads(l)["run_key"]: json.loads(l) for l in lines}
+    original = {json.loads(line)["run_key"]: json.loads(line) for line in lines}
     path.write_text(lines[0] + "\n" + lines[1][: len(lines[1]) // 3])  # killed while writing the second record
     with pytest.raises(ConfigError, match="--resume"):
         run_bench(_config(), out, executor=InlineExecutor(), report=False)

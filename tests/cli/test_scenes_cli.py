@@ -166,7 +166,7 @@ def test_show_far_scene_prints_world_coordinates(tmp_path):
     assert f"x {d['start'][0]:.3f} m, y {d['start'][1]:.3f} m" in result.stdout
     doc = json.loads(js.read_text())
     assert doc["start"]["world"][:2] == pytest.approx(d["start"][:2], abs=1e-6)
-    near = run("scenes", "show", "parallel-01", "--json", str(tmp_path / "near.json"))
+    run("scenes", "show", "parallel-01", "--json", str(tmp_path / "near.json"))
     ref = json.loads((tmp_path / "near.json").read_text())
     for key in ("start", "goal"):  # clearances do not depend on the frame
         assert doc[key]["clearance_m"] == pytest.approx(ref[key]["clearance_m"], abs=1e-6)

@@ -56,7 +56,7 @@ def test_lazy_exports_resolve():
             assert getattr(module, name) is not None, (package, name)
             assert name in dir(module)
         with pytest.raises(AttributeError):
-            getattr(module, "no_such_name")
+            getattr(module, "no_such_name")  # noqa: B009 - the lookup is what is tested
 
 
 def test_plan_does_not_import_pictures_or_llm_client():

@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 import pytest
-import shapely
 from shapely.geometry import Polygon
 
 from parkmind.control import ControllerParams, Disturbances, simulate

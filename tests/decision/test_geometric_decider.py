@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from parkmind.decision.base import DecisionContext, Decider, FailureEvidence, Feedback
+from parkmind.decision.base import Decider, DecisionContext, FailureEvidence, Feedback
 from parkmind.decision.evidence import describe_evidence
 from parkmind.decision.geometric import GeometricDecider
 from parkmind.decision.geometric.reach import point_rect_distance

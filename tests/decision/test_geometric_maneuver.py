@@ -15,8 +15,14 @@ from parkmind.decision.base import DecisionContext
 from parkmind.decision.geometric import GeometricDecider, GeometricOptions
 from parkmind.decision.geometric.candidates import CandidateBuilder
 from parkmind.decision.geometric.heuristic import GoalDistance
-from parkmind.decision.geometric.maneuver import (JOIN_MARGIN, MIN_MOVE, TARGET_HEADING, ManeuverSearch, _thin,
-                                                  multi_point_turns)
+from parkmind.decision.geometric.maneuver import (
+    JOIN_MARGIN,
+    MIN_MOVE,
+    TARGET_HEADING,
+    ManeuverSearch,
+    _thin,
+    multi_point_turns,
+)
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.geometry import clearances
 from parkmind.scene.builtin import builtin_scene

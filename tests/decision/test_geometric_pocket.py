@@ -11,6 +11,7 @@ from parkmind.decision.geometric import GeometricOptions
 from parkmind.decision.geometric.candidates import CandidateBuilder, arc_poses
 from parkmind.decision.geometric.pocket import MIN_MOVE, PocketSearch
 from parkmind.decision.geometric.reach import Connector, FreeSpace
+from parkmind.errors import ConfigError
 from parkmind.geometry import clearances
 from parkmind.scene.builtin import builtin_scene
 from parkmind.scene.pose import wrap_angle
@@ -41,7 +42,6 @@ def test_a_tight_parallel_slot_is_a_pocket_and_an_open_bay_is_not():
 
 def test_every_stop_ends_a_constant_curvature_move_of_the_other_gear_clear_of_the_scene(slot):
     scene, _, search, nodes, _ = slot
-    kmax = scene.vehicle.max_curvature
     for k in range(1, len(nodes), max(1, len(nodes) // 60)):
         pose, parent, gear, depth, note = nodes[k]
         ppose, _, pgear, pdepth, _ = nodes[parent]
@@ -103,7 +103,7 @@ def test_the_search_is_deterministic_and_can_be_switched_off():
     off = GeometricOptions(pocket_chains=0)
     scene, _, c = _search("parallel-03", off)
     assert c.candidates(scene.goal.as_array()) == []
-    with pytest.raises(Exception):
+    with pytest.raises(ConfigError):
         GeometricOptions(pocket_depth=-1)
     assert np.isfinite([c.clearance for c in ca]).all()
 

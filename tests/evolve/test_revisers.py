@@ -64,7 +64,8 @@ def test_the_geometric_reviser_proposes_in_order_and_skips_what_was_tried():
     assert [p.feature for p in entry.when] == ["goal_kind", "goal_lateral_free", "corridor_width"]
     assert all(p.holds(scene_features(builtin_scene("garage-04"))) for p in entry.when)
     second = reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=({"delta": first.delta.to_dict()},)))
-    assert "segment_cap:12" in second.delta.operations[0].entry.allowed[0] and "turn_search:2" in second.delta.operations[0].entry.allowed[0]
+    allowed = second.delta.operations[0].entry.allowed[0]
+    assert "segment_cap:12" in allowed and "turn_search:2" in allowed
     tried = tuple({"delta": d.to_dict()} for _, d in reviser.candidates(item, KnowledgeBase(), 8))
     assert reviser.revise(RevisionRequest(item, KnowledgeBase(), earlier=tried)).exhausted
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from parkmind.errors import KnowledgeFormatError
-from parkmind.knowledge import KnowledgeBase, KnowledgeEntry, Predicate
+from parkmind.knowledge import KnowledgeBase, KnowledgeEntry
 from parkmind.knowledge.delta import apply_delta, diff_bases, parse_delta
 
 WHEN = [{"feature": "goal_kind", "in": ["garage"]}]

@@ -8,8 +8,13 @@ import pytest
 
 from parkmind.errors import KnowledgeFormatError, SceneFormatError
 from parkmind.knowledge import EMPTY, KnowledgeBase, KnowledgeEntry, Predicate, Provenance
-from parkmind.knowledge.store import (KNOWLEDGE_FORMAT, load_knowledge, resolve_knowledge, save_knowledge,
-                                      shipped_knowledge)
+from parkmind.knowledge.store import (
+    KNOWLEDGE_FORMAT,
+    load_knowledge,
+    resolve_knowledge,
+    save_knowledge,
+    shipped_knowledge,
+)
 
 BAY = KnowledgeEntry("K1", "reverse into tight perpendicular bays",
                      (Predicate("goal_kind", ("perpendicular_bay",)), Predicate("goal_lateral_free", high=1.2)),

@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from parkmind.bench.certify import certificate_trajectory, load_certificate
 from parkmind.ocp.grounding import (
     GOAL_HEADING_TOL,
     GOAL_RADIUS,
@@ -21,7 +22,6 @@ from parkmind.ocp.grounding import (
 from parkmind.ocp.segment import solve_segment
 from parkmind.plan.types import GroundedSegment, ManeuverPlan, PlanSegment
 from parkmind.scene.builtin import builtin_scene
-from parkmind.bench.certify import certificate_trajectory, load_certificate
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
 from parkmind.scene.vehicle import vehicle_preset

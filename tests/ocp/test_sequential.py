@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from parkmind.io import result_plan_and_trajectory, write_result_json, read_result_json
+from parkmind.io import read_result_json, result_plan_and_trajectory, write_result_json
 from parkmind.ocp.grounding import GroundingParams
 from parkmind.ocp.result import SegmentDiagnostics, SegmentResult
 from parkmind.ocp.sequential import PlanOptions, solve_plan

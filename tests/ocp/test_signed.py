@@ -6,12 +6,12 @@ import time
 import numpy as np
 import pytest
 
+from parkmind.deadline import deadline_remaining, solver_deadline
 from parkmind.errors import SolverError
+from parkmind.ocp.budgeted import BudgetedIpopt
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.model import simulate
 from parkmind.ocp.sequential import initial_state
-from parkmind.deadline import deadline_remaining, solver_deadline
-from parkmind.ocp.budgeted import BudgetedIpopt
 from parkmind.ocp.signed import (
     SignedOptions,
     choose_signed_n,

@@ -101,7 +101,8 @@ def test_last_anchor_not_goal_is_an_error():
         (lambda d: d.update(extra=1), r"extra: unknown field \(allowed: segments\)"),
         (lambda d: d.update(segments={"a": 1}), r"segments: must be a list of segment objects"),
         (lambda d: d["segments"].__setitem__(0, [10, 3, 0]), r"segments\[0\]: must be an object"),
-        (lambda d: d["segments"][0].update(anchor=[-5.0, 3.0, 0.0]), r"segments\[0\]\.anchor: position \(-5\.000, 3\.000\) lies outside the workspace"),
+        (lambda d: d["segments"][0].update(anchor=[-5.0, 3.0, 0.0]),
+         r"segments\[0\]\.anchor: position \(-5\.000, 3\.000\) lies outside the workspace"),
     ],
 )
 def test_format_errors_name_segment_and_field(mutate, pattern):

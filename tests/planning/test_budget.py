@@ -10,11 +10,11 @@ import time
 import numpy as np
 import pytest
 
-from parkmind.io import load_scene
 from parkmind.deadline import DEADLINE_GRACE, solver_deadline
+from parkmind.io import load_scene
 from parkmind.ocp.budgeted import DIED_STATUS, KILLED_STATUS, BudgetedIpopt, DeadlineGuard
-from parkmind.ocp.signed import solve_signed
 from parkmind.ocp.sequential import initial_state
+from parkmind.ocp.signed import solve_signed
 from parkmind.planning import make_planner
 from parkmind.planning.refine import SIGNED_MAX_ITER, SIGNED_MAX_WALL
 from parkmind.search import HybridAStarOptions, plan_hybrid_astar

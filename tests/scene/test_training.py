@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import json
 
+from parkmind.bench.certify import geometry_hash
 from parkmind.bench.suite import resolve_suite
 from parkmind.scene.builtin import INSTANCES, builtin_scene
-from parkmind.scene.builtin.training import (RANGES, TRAINING_MANIFEST, sample_training, training_instances,
-                                             training_names)
-from parkmind.bench.certify import geometry_hash
+from parkmind.scene.builtin.training import (
+    RANGES,
+    TRAINING_MANIFEST,
+    sample_training,
+    training_instances,
+    training_names,
+)
 
 
 def test_the_sampler_is_deterministic_and_inside_its_ranges():

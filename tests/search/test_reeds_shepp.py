@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from parkmind.scene.pose import wrap_angle
 from parkmind.search.pieces import rs_pieces, sample_pieces
 from parkmind.search.reeds_shepp import OmplReedsShepp, reeds_shepp_length, reeds_shepp_path, reeds_shepp_paths
-from parkmind.scene.pose import wrap_angle
 
 
 def end_pose(q0, path):

@@ -17,7 +17,7 @@ L, DMAX = SEDAN.wheelbase, SEDAN.max_steer
 def pieces():
     # forward: straight, full left, half right; reverse: full right, straight
     spec = [(1, 0.0, 2.0), (1, DMAX, 1.5), (1, -0.5 * DMAX, 1.0), (-1, -DMAX, 2.0), (-1, 0.0, 0.3)]
-    return [make_piece(d, s, l, L) for d, s, l in spec]
+    return [make_piece(d, s, length, L) for d, s, length in spec]
 
 
 def consistency(traj, wheelbase):

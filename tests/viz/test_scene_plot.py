@@ -103,7 +103,8 @@ def test_missing_directory_is_oserror(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("extent", "steps"), [(20.0, (5.0, 1.0)), (40.0, (5.0, 1.0)), (45.0, (5.0, 1.0)), (10.0, (2.0, 1.0)), (18.0, (2.0, 1.0)), (19.0, (5.0, 1.0)), (6.0, (1.0, 0.2)), (70.0, (10.0, 2.0))]
+    ("extent", "steps"), [(20.0, (5.0, 1.0)), (40.0, (5.0, 1.0)), (45.0, (5.0, 1.0)), (10.0, (2.0, 1.0)),
+                          (18.0, (2.0, 1.0)), (19.0, (5.0, 1.0)), (6.0, (1.0, 0.2)), (70.0, (10.0, 2.0))]
 )
 def test_nice_steps(extent, steps):
     assert nice_steps(extent) == pytest.approx(steps)

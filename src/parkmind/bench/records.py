@@ -25,8 +25,8 @@ from pathlib import Path
 from typing import Iterable
 
 from parkmind import jsonio
-from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
+from parkmind.redact import redact_text
 
 RECORDS_FILE = "records.jsonl"
 #: fields that depend on the machine, its load and the executor, not on the run's result

@@ -22,10 +22,10 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from parkmind.redact import redact_text
 from parkmind.bench import tables as T
 from parkmind.bench.records import RECORDS_FILE, read_records
 from parkmind.errors import ConfigError, ParkmindError
+from parkmind.redact import redact_text
 
 MANIFEST_FILE = "bench.json"
 REPORT_FILE = "report.html"

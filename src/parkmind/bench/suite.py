@@ -25,7 +25,6 @@ import hashlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from parkmind.errors import ConfigError

@@ -42,8 +42,8 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Iterable
 
-from parkmind.redact import redact_text
 from parkmind.bench.tasks import ABLATIONS, DECIDER_PLANNERS
+from parkmind.redact import redact_text
 
 # planner -> (label, position) in the paper's row order
 LABELS = {

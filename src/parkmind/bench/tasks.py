@@ -36,8 +36,6 @@ import socket
 import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
-
 
 from parkmind import __version__
 from parkmind.bench.measure import MemoryProbe

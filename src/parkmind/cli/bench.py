@@ -52,7 +52,14 @@ class _Progress:
     """The rich progress bar fed by ``run_bench``'s progress callback."""
 
     def __init__(self, console):
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
 
         self.progress = Progress(
             TextColumn("[bold]bench"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[counts]}"),
@@ -137,7 +144,7 @@ def bench_command(
         done = 0 if bar.tally is None else bar.tally.done - bar.tally.skipped
         typer.echo(f"interrupted: {done} finished run(s) of this invocation are in {out / 'records.jsonl'}; "
                    "rerun the same command with --resume to finish", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
     t = summary.tally
     typer.echo(f"{t.done} runs ({t.skipped} resumed): {t.validated} validated, {t.failed} failed, {t.crashed} crashed"
                + (f", {t.cl_success} closed-loop successes" if simulate else "")

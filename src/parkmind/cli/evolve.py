@@ -83,7 +83,7 @@ def evolve_command(
     except KeyboardInterrupt:
         typer.echo(f"interrupted: finished runs and candidates are in {config.work_path}; rerun the same command "
                    "with --resume to continue", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
     s = summary
     typer.echo(f"{s.knowledge.version}: {len(s.knowledge)} entries, {s.promotions} promotion(s) from {s.candidates} "
                f"candidate(s); solved {len(s.initial_solved)} -> {len(s.solved)} of {len(s.initial_solved) + len(s.initial_failed)} "

@@ -8,7 +8,6 @@ the default) or ``empty``. The commands only parse and print; the work is in
 from __future__ import annotations
 
 import json
-from typing import Optional
 
 import typer
 

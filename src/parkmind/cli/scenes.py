@@ -203,7 +203,6 @@ def certify_scenes(
     finer Hybrid A*, HA*+OCP), cheapest first, and keep the validated reference trajectory as
     DIR/<name>.json. Still-valid certificates are kept unless --force. Exit 1 if a scene stays
     uncertified. See docs/builtin-suite.md."""
-    from parkmind.scene.builtin import builtin_names, builtin_scene
     from parkmind.bench.certify import (
         GENEROUS_BUDGET,
         certificate_path,
@@ -212,6 +211,7 @@ def certify_scenes(
         load_certificate,
         write_certificate,
     )
+    from parkmind.scene.builtin import builtin_names, builtin_scene
 
     budget = GENEROUS_BUDGET if budget is None else budget
     wanted = names or builtin_names()

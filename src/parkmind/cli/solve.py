@@ -27,7 +27,8 @@ def _print_result(result) -> None:
 
 def solve_command(
     scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
-    plan: Path = typer.Argument(..., help="Maneuver plan JSON: {\"segments\": [{\"anchor\": [x, y, theta], \"mode\": ..., \"rationale\": ...}]}"),
+    plan: Path = typer.Argument(..., help="Maneuver plan JSON: {\"segments\": [{\"anchor\": [x, y, theta], "
+                                          "\"mode\": ..., \"rationale\": ...}]}"),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
     png: Optional[Path] = typer.Option(None, "--png", help="Write a picture of the trajectory (.png/.svg)."),
     soft_constraints: bool = typer.Option(True, "--soft-constraints/--no-soft-constraints",

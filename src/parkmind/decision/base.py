@@ -124,7 +124,8 @@ class DeciderOptions:
     """The options a decider is built from (``parkmind plan`` / ``bench`` flags of the same names):
     ``base_url`` and ``model`` of an OpenAI-compatible server, ``image`` (attach the scene picture),
     ``record`` (where a decider that writes a transcript writes it), ``transcript`` (what a
-    decider that replays one reads), ``timeout`` and ``retries`` of an LLM request. A decider uses the ones it needs and ignores the others."""
+    decider that replays one reads), ``timeout`` and ``retries`` of an LLM request. A decider uses
+    the ones it needs and ignores the others."""
 
     base_url: str | None = None
     model: str | None = None
@@ -153,6 +154,7 @@ class Decider(ABC):
     def check_options(cls, options: DeciderOptions) -> None:
         """Raise :class:`~parkmind.errors.ConfigError` for options this decider cannot be built
         from, without building it (the bench checks before any worker starts)."""
+        return None  # default: every option set is acceptable
 
     @classmethod
     def from_options(cls, options: DeciderOptions) -> "Decider":

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable
 
 from parkmind.deadline import Deadline, deadline_scope
-from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
+from parkmind.decision.base import Decider, DecisionContext, FailureEvidence, Feedback, Proposal
 from parkmind.decision.evidence import describe_evidence, evidence_from_proposal, evidence_from_result
 from parkmind.errors import ConfigError, ParkmindError
 from parkmind.knowledge.base import EMPTY, KnowledgeBase

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+
 from parkmind.knowledge.features import SceneFeatures
 
 NOTE_WORDS = ("budget",)  # words in a decider search note that mean it ran out of budget

@@ -24,9 +24,9 @@ CERTIFY_BUDGET = 60.0  # [s] budget of the ha-fine rung per sample
 
 
 def _certify(sample: tuple[str, str, dict], tiers: int, budget: float) -> dict:
+    from parkmind.bench.certify import certify_ladder, certify_scene, geometry_hash
     from parkmind.errors import ParkmindError
     from parkmind.scene.builtin import FAMILIES
-    from parkmind.bench.certify import certify_ladder, certify_scene, geometry_hash
 
     name, family, params = sample
     t0 = time.perf_counter()

@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from parkmind.redact import redact_text
 from parkmind.errors import SceneFormatError
 from parkmind.io.files import read_json_object
 from parkmind.plan.schema import parse_plan
 from parkmind.plan.types import ManeuverPlan
+from parkmind.redact import redact_text
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import STATE_FIELDS, Trajectory
 

@@ -19,7 +19,6 @@ merged entry takes the place of the first merged id.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Any
 

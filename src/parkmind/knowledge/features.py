@@ -37,8 +37,8 @@ parkmind uses radians), counts as integers. :data:`FEATURES` documents every fea
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
 import weakref
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 import shapely

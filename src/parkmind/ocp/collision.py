@@ -113,7 +113,7 @@ def sat_separation(corners: np.ndarray, vertices: np.ndarray) -> tuple[float, fl
     Exact signed separation (distance, or minus the overlap depth) unless the closest features
     of two disjoint polygons are two vertices, in which case it is a lower bound."""
     best, best_phi = -math.inf, 0.0
-    for poly_a, poly_b, sign in ((vertices, corners, 1.0), (corners, vertices, -1.0)):
+    for poly_a, _poly_b, sign in ((vertices, corners, 1.0), (corners, vertices, -1.0)):
         # outward normals of poly_a's edges point towards poly_b when separating
         e = np.roll(poly_a, -1, axis=0) - poly_a
         normals = sign * np.column_stack([e[:, 1], -e[:, 0]])

@@ -36,7 +36,6 @@ from parkmind.plan.types import GroundedSegment, ManeuverPlan
 from parkmind.scene.pose import Pose, wrap_angle
 from parkmind.scene.scene import Scene
 
-
 GOAL_RADIUS = 0.025  # [m] goal region radius: half the validator's goal_position_tol (0.05 m)
 GOAL_HEADING_TOL = math.radians(0.5)  # [rad] goal region heading tolerance: half the validator's 1 deg
 

@@ -31,8 +31,8 @@ import numpy as np
 
 from parkmind.ocp.evaluate import classify, evaluate_iterate, make_diagnostics
 from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates, path_collision
-from parkmind.ocp.result import SegmentResult, TryRecord
 from parkmind.ocp.nlp_try import TryStart, from_iterate, knot_trajectory, select_pieces, solve_try
+from parkmind.ocp.result import SegmentResult, TryRecord
 from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
 from parkmind.ocp.signed import SignedTarget
 from parkmind.ocp.solvers import Ipopt

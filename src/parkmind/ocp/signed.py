@@ -38,8 +38,8 @@ from parkmind.ocp.evaluate import make_diagnostics
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.guess import T_MIN, KnotGuess, PathGuess, path_collision, speed_profile
 from parkmind.ocp.model import NX, step
-from parkmind.ocp.result import SegmentDiagnostics, TryRecord, finite_or_none
 from parkmind.ocp.nlp_try import TryStart, from_iterate, select_pieces, solve_try
+from parkmind.ocp.result import SegmentDiagnostics, TryRecord, finite_or_none
 from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
 from parkmind.ocp.solvers import Ipopt
 from parkmind.ocp.transcription import MultipleShooting

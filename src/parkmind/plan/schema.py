@@ -23,7 +23,6 @@ index and the field, e.g. ``plan.json: segments[1].mode: must be 'forward' or 'r
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Annotated, Any, Literal

@@ -12,8 +12,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from parkmind.ocp.sequential import initial_state
 from parkmind.ocp.budgeted import BudgetedIpopt
+from parkmind.ocp.sequential import initial_state
 from parkmind.ocp.signed import SignedOptions, SignedResult, solve_signed
 from parkmind.ocp.transcription import MultipleShooting
 from parkmind.planning.interface import Budget, Planner, PlannerResult

@@ -16,8 +16,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from parkmind.ocp.sequential import PlanOptions, solve_plan
 from parkmind.ocp.budgeted import budgeted
+from parkmind.ocp.sequential import PlanOptions, solve_plan
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.planning.hybrid_astar import run_search, search_diagnostics
 from parkmind.planning.interface import Budget, Planner, PlannerResult

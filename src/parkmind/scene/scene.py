@@ -20,8 +20,8 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.ops import unary_union
 
-from parkmind.scene import limits
 from parkmind.errors import CollisionError, SceneFormatError
+from parkmind.scene import limits
 from parkmind.scene.pose import Pose
 from parkmind.scene.vehicle import VehicleParams
 

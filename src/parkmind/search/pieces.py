@@ -19,6 +19,7 @@ import numpy as np
 
 from parkmind.search.reeds_shepp import RSPath
 
+
 @dataclass(frozen=True, slots=True)
 class Piece:
     """``length`` [m] > 0 at steering ``steer`` [rad] in gear ``direction`` (+1 / -1)."""

@@ -36,10 +36,10 @@ from parkmind.viz.scene_plot import draw_scene
 from parkmind.viz.simulation_plot import (
     COLLISION_COLOR,
     DIRECTION_COLORS,
+    add_simulation_legend,
     collision_point,
     direction_segments,
     draw_reference,
-    add_simulation_legend,
     legend_columns,
     simulation_legend,
     simulation_title,

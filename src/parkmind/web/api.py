@@ -22,8 +22,7 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
-from parkmind import __version__
-from parkmind import jsonio
+from parkmind import __version__, jsonio
 from parkmind.decision.registry import DECIDERS, decider_flag, make_decider
 from parkmind.errors import CollisionError, ConfigError, ParkmindError, SceneFormatError, UnknownPresetError, error_text
 from parkmind.geometry.summary import pose_summary, scene_summary

@@ -10,9 +10,9 @@ from dataclasses import fields
 from pathlib import Path
 
 from parkmind.decision.registry import DECIDERS
-from parkmind.knowledge.store import NAMES as KNOWLEDGE_NAMES
 from parkmind.errors import UnknownPresetError
 from parkmind.io import load_scene, scene_to_dict
+from parkmind.knowledge.store import NAMES as KNOWLEDGE_NAMES
 from parkmind.planning.registry import DEFAULT_PLANNER, PLANNERS
 from parkmind.planning.request import PlanRequest
 from parkmind.scene.builtin import INSTANCES, builtin_names, builtin_scene

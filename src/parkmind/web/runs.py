@@ -29,10 +29,10 @@ from multiprocessing.connection import wait
 from pathlib import Path
 from typing import Any, Callable
 
-from parkmind.redact import redact, redact_text
 from parkmind.errors import ConfigError
 from parkmind.io import scene_to_json
 from parkmind.io.results import json_ready
+from parkmind.redact import redact, redact_text
 
 log = logging.getLogger("parkmind.web")
 

@@ -26,26 +26,33 @@ from typing import Any, Mapping
 import numpy as np
 
 from parkmind.deadline import Deadline, current_deadline, deadline_scope
-from parkmind.decision.base import DecisionContext, Decider, Feedback, FailureEvidence, Proposal
+from parkmind.decision.base import Decider, DecisionContext, FailureEvidence, Feedback, Proposal
 from parkmind.decision.geometric import dubins
 from parkmind.decision.geometric.bridges import rs_bridges
-from parkmind.decision.geometric.maneuver import ManeuverSearch, multi_point_turns
-from parkmind.decision.geometric.pocket import PocketSearch
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
+from parkmind.decision.geometric.graph import (
+    GOAL,
+    START,
+    CandidatePlan,
+    Constraints,
+    EdgeCache,
+    Graph,
+    Penalties,
+    rs_distance,
+)
 from parkmind.decision.geometric.heuristic import GoalDistance
 from parkmind.decision.geometric.knowledge import read_rules
+from parkmind.decision.geometric.maneuver import ManeuverSearch, multi_point_turns
 from parkmind.decision.geometric.options import GeometricOptions
-from parkmind.decision.geometric.graph import (GOAL, START, CandidatePlan, Constraints, EdgeCache, Graph, Penalties,
-                                              rs_distance)
 from parkmind.decision.geometric.planner import Planner
+from parkmind.decision.geometric.pocket import PocketSearch
 from parkmind.decision.geometric.reach import Connector, FreeSpace
 from parkmind.decision.geometric.revise import Reviser
 from parkmind.errors import ConfigError, ParkmindError
 from parkmind.plan.types import ManeuverPlan, PlanSegment
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
-
 
 ESCALATE_OVERLAP = 1.0  # [m] of guess path through the scene in the cheapest plan that extends the goal search
 

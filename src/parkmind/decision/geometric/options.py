@@ -14,7 +14,6 @@ from typing import Any, Mapping
 from parkmind.errors import ConfigError
 from parkmind.plan.schema import MAX_SEGMENTS, MAX_SEGMENTS_EXTENDED
 
-
 TREE_RANKS = ("both", "reeds_shepp", "dubins")
 
 

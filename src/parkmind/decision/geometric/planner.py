@@ -284,8 +284,7 @@ class Planner:
     def _verify(self, plan: CandidatePlan, exact: dict) -> tuple[CandidatePlan, bool]:
         """Exact test of every connection of ``plan``: the plan with exact :class:`Reach` records,
         and whether some connection turned out worse than estimated (then re-priced in ``exact``)."""
-        o = self.o
-        poses, keys, clear = self.g.poses, self.g.keys, self.g.clearance
+        keys = self.g.keys
         steps, changed = [], False
         prev = START
         for st in plan.steps:
@@ -342,7 +341,7 @@ class Planner:
     def _astar(self, deadline: float | None, exact: dict, budget: int, w: float) -> tuple[CandidatePlan | None, int, int, str]:
         """One lazy A* pass (heuristic weight ``w``); returns (plan or None, expansions, estimates, status)."""
         o = self.o
-        poses, keys = self.g.poses, self.g.keys
+        keys = self.g.keys
         n = len(self.g)
         src, dst = self.src, self.dst
         counter = itertools.count()

@@ -27,7 +27,8 @@ candidates (source ``"pocket"``): each reaches the goal along its chain, and eac
 two of them is close to the shortest Dubins path between them, i.e. the OCP's own guess (the
 planner tests that). Two more candidates link a chain to the rest of the plan: the pose of the
 exit sweep with the most room, and the pose where a counter-sweep (after a straight of
-``STRAIGHTEN``) has turned the car parallel to the goal again: the S-curve out of the slot. Nothing here is a path search from the start: the search only looks at
+``STRAIGHTEN``) has turned the car parallel to the goal again: the S-curve out of the slot.
+Nothing here is a path search from the start: the search only looks at
 where a shuffle can stop inside the goal's pocket.
 """
 
@@ -154,7 +155,7 @@ class PocketSearch:
             for i in frontier:
                 pose, _, g, _, _ = nodes[i]
                 for gear in ((1, -1) if g == 0 else (-g,)):
-                    for p, kappa, length, note in self._moves(pose, gear, RELIEF if i == 0 else 0.0, two_piece):
+                    for p, _kappa, _length, note in self._moves(pose, gear, RELIEF if i == 0 else 0.0, two_piece):
                         key = (*self._cell(p), gear)  # the gear decides the next move (a shuffle alternates)
                         if key in seen or len(nodes) >= MAX_NODES:
                             continue

@@ -471,7 +471,7 @@ class Connector:
             return Reach(direction, False, self.factors[0], math.inf, -math.inf, math.inf, math.inf)
         best: Reach | None = None
         # the OCP's order (least overlap, then shortest); it retries up to OCP_TRIES candidates
-        for overlap, length, f, poses in sorted(cands, key=lambda c: (c[0], c[1]))[:OCP_TRIES]:
+        for _overlap, length, f, poses in sorted(cands, key=lambda c: (c[0], c[1]))[:OCP_TRIES]:
             if poses is None:
                 poses = self.path(a, b, direction, f)
             ok = self._check(poses, margin, (), end_clearance, stop=not need_overlap)

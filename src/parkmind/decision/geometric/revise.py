@@ -32,8 +32,8 @@ import shapely
 
 from parkmind.decision.base import DecisionContext, FailureEvidence
 from parkmind.decision.geometric.candidates import Candidate
-from parkmind.decision.geometric.options import GeometricOptions
 from parkmind.decision.geometric.graph import Penalties
+from parkmind.decision.geometric.options import GeometricOptions
 from parkmind.decision.geometric.reach import Connector, FreeSpace, HotSpot, point_rect_distance
 from parkmind.geometry.cspace import scene_index
 from parkmind.geometry.footprint import footprint

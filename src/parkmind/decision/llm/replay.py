@@ -25,7 +25,6 @@ from typing import Any
 from parkmind.decision.base import DeciderOptions
 from parkmind.decision.llm.client import ChatOutcome, ChatRequest
 from parkmind.decision.llm.core import ChatDecider, LLMSettings
-from parkmind.errors import ConfigError
 from parkmind.decision.llm.transcript import (
     TranscriptError,
     canonical_request,
@@ -33,6 +32,7 @@ from parkmind.decision.llm.transcript import (
     request_hash,
     strip_images,
 )
+from parkmind.errors import ConfigError
 
 
 def _text_hash(model: str, messages: list[dict], response_format: dict | None, temperature: float | None) -> str:

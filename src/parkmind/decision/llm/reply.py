@@ -34,7 +34,6 @@ value (one with ``"segments"`` preferred); else the first balanced ``{...}`` tha
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from dataclasses import dataclass
@@ -60,7 +59,8 @@ _REFUSAL = re.compile(
     r"I'm sorry|I am sorry|sorry, but|as an AI|I must decline|cannot assist|can't assist|can't help|cannot help)\b",
     re.IGNORECASE,
 )
-ANSWER_HINT = 'Answer with one JSON object {"segments": [{"anchor": [x, y, theta], "mode": "forward" or "reverse", "rationale": "..."}]} and nothing else.'
+ANSWER_HINT = ('Answer with one JSON object {"segments": [{"anchor": [x, y, theta], "mode": "forward" or "reverse", '
+               '"rationale": "..."}]} and nothing else.')
 
 
 @dataclass(frozen=True)

@@ -39,8 +39,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from parkmind import jsonio
-from parkmind.redact import MIN_SECRET_CHARS, REDACTED, redact_text
 from parkmind.errors import ParkmindError
+from parkmind.redact import MIN_SECRET_CHARS, redact_text
 
 TRANSCRIPT_FORMAT = "parkmind.llm-transcript/1"
 _DATA_URI = re.compile(r"^data:([\w.+-]+/[\w.+-]+);base64,(.*)$", re.DOTALL)

@@ -23,12 +23,12 @@ from parkmind.decision.llm.client import ChatRequest, OpenAIChatClient, RetryPol
 from parkmind.decision.llm.openai_decider import DEFAULT_TIMEOUT, resolve_api_key
 from parkmind.decision.llm.prompts import load_template
 from parkmind.decision.llm.reply import extract_json, quote, strip_thinking
-from parkmind.redact import redact_text, register_secret
 from parkmind.errors import ConfigError, KnowledgeFormatError
 from parkmind.evolve.dossier import as_text
 from parkmind.evolve.revisers.base import KnowledgeReviser, Revision, RevisionRequest
 from parkmind.knowledge.delta import check_delta, parse_delta
 from parkmind.knowledge.features import FEATURES
+from parkmind.redact import redact_text, register_secret
 
 TEMPLATE = "revision.v1"
 DEFAULT_TEMPERATURE = 0.2  # [-]
