@@ -29,7 +29,8 @@ def _print_result(result) -> None:
 
 def solve_command(
     scene: str = typer.Argument(..., help="Built-in scene name or a .json / .csv scene file."),
-    plan: Path = typer.Argument(..., help="Maneuver plan JSON: {\"segments\": [{\"anchor\": [x, y, theta], \"mode\": ..., \"rationale\": ...}]}"),
+    plan: Path = typer.Argument(..., help="Maneuver plan JSON: {\"segments\": [{\"anchor\": [x, y, theta], "
+                                          "\"mode\": ..., \"rationale\": ...}]}"),
     out: Optional[Path] = typer.Option(None, "--out", "-o", callback=output_path, help="Write the result JSON here."),
     png: Optional[Path] = typer.Option(None, "--png", callback=picture_path,
                                        help="Write a picture of the trajectory (.png/.svg/.pdf)."),
