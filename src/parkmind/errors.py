@@ -78,3 +78,6 @@ class KnowledgeFormatError(SceneFormatError):
 class BudgetExhausted(ParkmindError, TimeoutError):
     """The planning deadline passed inside a layer that cannot return a partial result
     (:mod:`parkmind.deadline`); planners turn it into the status ``budget_exhausted``."""
+class UnsupportedPlatformError(ParkmindError, ValueError):
+    """A planner, controller or OCP does not support the vehicle's kinematic model (or the model
+    name is unknown): the message names the platform and what is needed instead."""

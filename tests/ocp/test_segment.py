@@ -162,12 +162,8 @@ def test_bad_inputs_raise_domain_errors(bay):
     seg = grounded((12.0, 9.3, 0.1), "forward")
     with pytest.raises(ValueError, match="x_init"):
         solve_segment(bay, np.zeros(3), seg)
-    robot = Scene.build(
-        name="robot", workspace=[[0, 0], [5, 0], [5, 5], [0, 5]], obstacles=[], start=[1, 1, 0], goal=[3, 3, 0],
-        vehicle=vehicle_preset("diffdrive"),
-    )
-    with pytest.raises(SolverError, match="bicycle"):
-        solve_segment(robot, np.array([1.0, 1.0, 0.0, 0.0, 0.0]), grounded((3, 3, 0), "forward"))
+    with pytest.raises(ValueError, match=r"x_init must be 5 finite numbers \[x, y, theta, v, delta\]"):
+        solve_segment(bay, np.zeros(6), seg)
 
 
 def test_solution_passes_the_independent_validator(bay):

@@ -6,7 +6,7 @@ import time
 import numpy as np
 import pytest
 
-from parkmind.errors import SolverError
+from parkmind.errors import UnsupportedPlatformError
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.model import simulate
 from parkmind.ocp.sequential import initial_state
@@ -154,5 +154,5 @@ def test_bad_input_raises(bay):
         solve_signed(bay, initial_state(bay), None, np.zeros((1, 4)))
     robot = Scene.build(name="r", workspace=[[0, 0], [10, 0], [10, 10], [0, 10]], obstacles=[], start=[2, 2, 0],
                         goal=[8, 8, 0], vehicle=vehicle_preset("diffdrive"))
-    with pytest.raises(SolverError, match="bicycle"):
+    with pytest.raises(UnsupportedPlatformError, match="does not support vehicle 'diffdrive'.*needs kinematics bicycle"):
         solve_signed(robot, initial_state(robot), None, np.array([[2, 2, 0], [8, 8, 0]]))

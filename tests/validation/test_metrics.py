@@ -37,7 +37,7 @@ def test_straight_line():
     assert m.terminal_position_error == pytest.approx(0.03)
     assert m.terminal_heading_error_deg == pytest.approx(2.0)
     assert set(m.to_dict()) == {"gear_shifts", "mean_abs_curvature", "max_abs_dcurvature_ds", "terminal_position_error",
-                                "terminal_heading_error_deg", "path_length", "duration"}
+                                "terminal_heading_error_deg", "path_length", "duration", "in_place_rotation_deg"}
 
 
 def test_constant_steering_arc():

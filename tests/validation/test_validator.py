@@ -264,8 +264,8 @@ def test_diffdrive_turn_in_place_and_yaw_rate_limit():
     n = 21
     t = np.linspace(0.0, 2.0, n)
     theta = np.linspace(0.0, 1.0, n)  # 0.5 rad/s in place
-    traj = Trajectory(t=t, x=np.full(n, 2.0), y=np.full(n, 2.0), theta=theta, v=np.zeros(n), delta=np.zeros(n),
-                      a=np.zeros(n), steer_rate=np.zeros(n))
+    traj = Trajectory(t=t, x=np.full(n, 2.0), y=np.full(n, 2.0), theta=theta, v=np.zeros(n), omega=np.full(n, 0.5),
+                      a=np.zeros(n), yaw_accel=np.zeros(n), kinematics="diffdrive")
     scene = Scene.build(name="r", workspace=[[0, 0], [5, 0], [5, 5], [0, 5]], obstacles=[], start=[2, 2, 0],
                         goal=[2, 2, 1.0], vehicle=robot, check=False)
     grounded = ground_plan(ManeuverPlan((PlanSegment(scene.goal, "forward", "turn"),)), scene)

@@ -46,11 +46,12 @@ from parkmind.plan.types import GroundedSegment
 from parkmind.scene import builtin
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.trajectory import Trajectory
 from parkmind.validation import ValidationReport, compute_metrics, validate
 
 CERTIFICATE_FORMAT = "parkmind-certificate/1"
 CERTIFICATE_DIR = Path(builtin.__file__).resolve().parent / "certificates"  # data of the built-in suite
+ROBOT_CERTIFICATE_DIR = CERTIFICATE_DIR / "robot"  # the robot suite (differential drive)
 DEFAULT_TIER_BUDGET = 60.0  # [s] budget of the ha-default tier (the bench's planning budget)
 GENEROUS_BUDGET = 300.0  # [s] budget of every generous tier
 TRAJECTORY_DIGITS = 6  # [-] decimals of the stored trajectory (1 um, 1 urad, 1 us): far below every validator tolerance
@@ -109,11 +110,17 @@ def finer_search_options():
                               max_expansions=3_000_000)
 
 
-def certify_ladder(budget: float = GENEROUS_BUDGET) -> list[Tier]:
-    """The tiers of the module docstring, cheapest first; generous tiers get ``budget`` [s]."""
+def certify_ladder(budget: float = GENEROUS_BUDGET, vehicle=None) -> list[Tier]:
+    """The tiers of the module docstring, cheapest first; generous tiers get ``budget`` [s].
+
+    For a vehicle that turns in place (the robot suite) the ladder is the segment OCPs on the
+    geometric decider's straight-move plans (``geometric-ocp``: SE-LLM-OCP with the embedded
+    decider, never an LLM): the car's Hybrid A* tiers do not support it."""
     from parkmind.planning import make_planner
     from parkmind.planning.ha_ocp import HAOCPOptions
 
+    if vehicle is not None and vehicle.turns_in_place:
+        return [Tier("geometric-ocp", "se-llm-ocp", budget, lambda: make_planner("se-llm-ocp", decider="geometric"))]
     return [
         Tier("ha-default", "hybrid-astar", DEFAULT_TIER_BUDGET, lambda: make_planner("hybrid-astar")),
         Tier("ha-fine", "hybrid-astar", budget, lambda: make_planner("hybrid-astar", options=fine_search_options())),
@@ -141,8 +148,10 @@ def _jsonable(value: Any) -> Any:
 def trajectory_to_json(trajectory: Trajectory, origin, digits: int) -> dict:
     """World-frame columns of ``trajectory`` with floats rounded to ``digits`` decimals."""
     d = trajectory.to_dict(origin)
-    out = {name: (np.round(np.asarray(d[name], dtype=float), digits) + 0.0).tolist() for name in STATE_FIELDS}
+    out = {name: (np.round(np.asarray(d[name], dtype=float), digits) + 0.0).tolist() for name in trajectory.fields}
     out["segment"] = [int(s) for s in d["segment"]]
+    if "kinematics" in d:
+        out["kinematics"] = d["kinematics"]
     return out
 
 
@@ -230,8 +239,13 @@ def dumps_certificate(cert: dict) -> str:
 
 
 def certificate_path(name: str, directory: str | Path | None = None) -> Path:
-    """``<directory>/<name>.json`` (default :data:`CERTIFICATE_DIR`)."""
-    return Path(directory if directory is not None else CERTIFICATE_DIR) / f"{name}.json"
+    """``<directory>/<name>.json`` (default :data:`CERTIFICATE_DIR`; the robot suite's scenes:
+    :data:`ROBOT_CERTIFICATE_DIR`)."""
+    if directory is None:
+        from parkmind.scene.builtin import ROBOT_INSTANCES
+
+        directory = ROBOT_CERTIFICATE_DIR if name in ROBOT_INSTANCES else CERTIFICATE_DIR
+    return Path(directory) / f"{name}.json"
 
 
 def write_certificate(cert: dict, directory: str | Path | None = None) -> Path:
@@ -310,10 +324,12 @@ def certify_scene(scene: Scene, *, budget: float = GENEROUS_BUDGET, ladder: Sequ
                   progress: Callable[[str], None] | None = None) -> CertifyResult:
     """Try each tier of ``ladder`` (default :func:`certify_ladder` with ``budget``) until one
     validates; return its certificate. ``progress`` receives one line per attempt."""
-    tiers = list(ladder) if ladder is not None else certify_ladder(budget)
+    tiers = list(ladder) if ladder is not None else certify_ladder(budget, scene.vehicle)
     attempts: list[dict] = []
     for tier in tiers:
         planner = tier.make()
+        if not planner.supports(scene.vehicle):  # e.g. the car's Hybrid A* tiers on a robot scene
+            continue
         t0 = time.perf_counter()
         res = planner.plan(scene, budget=tier.budget)
         elapsed = time.perf_counter() - t0

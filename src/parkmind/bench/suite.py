@@ -2,8 +2,9 @@
 
 A suite is one item or several joined by commas (``builtin,tpcap:/data/tpcap``); each item is
 
-* ``builtin``: every built-in scene (:func:`parkmind.scene.builtin.builtin_names` order);
-  ``builtin:<family>`` only that family (``builtin:clutter``);
+* ``builtin``: every built-in car scene (:func:`parkmind.scene.builtin.builtin_names` order);
+  ``builtin:<family>`` only that family (``builtin:clutter``); ``builtin:robot`` the robot scenes
+  (:func:`parkmind.scene.builtin.robot_names`, differential drive, paper §IV-C);
 * ``train``: the training suite of the offline knowledge loop (``train-<family>-NNN``,
   :mod:`parkmind.scene.builtin.training`); ``train:<family>`` only that family;
 * ``tpcap:<folder>``: the TPCAP cases ``Case*.csv`` in ``<folder>`` (Case1, Case2, ..., Case12);
@@ -81,15 +82,18 @@ def _folder_specs(folder: Path, pattern: str | None, item: str) -> list[tuple[st
 def _item_specs(item: str) -> list[tuple[str, str]]:
     """``(id, spec)`` pairs of one suite item."""
     from parkmind.io.reader import SUFFIXES
-    from parkmind.scene.builtin import INSTANCES, builtin_names
+    from parkmind.scene.builtin import INSTANCES, ROBOT_INSTANCES, builtin_names, robot_names
 
     if item == "builtin":
         return [(n, n) for n in builtin_names()]
+    if item == "builtin:robot":
+        return [(n, n) for n in robot_names()]
     if item.startswith("builtin:"):
         family = item.split(":", 1)[1]
-        names = [n for n in builtin_names() if INSTANCES[n][0] == family]
+        everything = {**INSTANCES, **ROBOT_INSTANCES}
+        names = [n for n in sorted(everything) if everything[n][0] == family]
         if not names:
-            families = sorted({fam for fam, _ in INSTANCES.values()})
+            families = sorted({fam for fam, _ in everything.values()} | {"robot"})
             raise ConfigError(f"suite item {item!r}: no built-in family {family!r}; families: {', '.join(families)}")
         return [(n, n) for n in names]
     if item == "train" or item.startswith("train:"):

@@ -112,14 +112,16 @@ def _picture_path(value: Optional[Path]) -> Optional[Path]:
 @scenes_app.command("list")
 def list_scenes(
     family: Optional[str] = typer.Option(None, "--family", "-f", help="Only scenes of this family."),
+    robot: bool = typer.Option(False, "--robot", help="The robot suite (differential drive) instead of the car suite."),
 ) -> None:
     """Table of the built-in scenes: name, family, vehicle, tightness parameters, description."""
     from rich.console import Console
     from rich.table import Table
 
-    from parkmind.scene.builtin import builtin_suite
+    from parkmind.scene.builtin import builtin_scene, builtin_suite, robot_names
 
-    scenes = [s for s in builtin_suite() if family is None or s.family == family]
+    suite = [builtin_scene(n) for n in robot_names()] if robot else builtin_suite()
+    scenes = [s for s in suite if family is None or s.family == family]
     if family is not None and not scenes:
         families = sorted({s.family for s in builtin_suite()})
         raise typer.BadParameter(f"no built-in scene has family {family!r}; families: {', '.join(families)}")
@@ -184,7 +186,7 @@ def export_scenes(
 @scenes_app.command("certify")
 def certify_scenes(
     names: Optional[list[str]] = typer.Argument(
-        None, metavar="[NAMES...]", help="Built-in scene names (default: all of them)."
+        None, metavar="[NAMES...]", help="Built-in scene names (default: all car scenes; 'robot': the robot suite)."
     ),
     out: Optional[Path] = typer.Option(
         None, "--out", help="Certificate folder (default: the package's parkmind/scene/builtin/certificates)."
@@ -203,7 +205,7 @@ def certify_scenes(
     finer Hybrid A*, HA*+OCP), cheapest first, and keep the validated reference trajectory as
     DIR/<name>.json. Still-valid certificates are kept unless --force. Exit 1 if a scene stays
     uncertified. See docs/builtin-suite.md."""
-    from parkmind.scene.builtin import builtin_names, builtin_scene
+    from parkmind.scene.builtin import builtin_names, builtin_scene, robot_names
     from parkmind.bench.certify import (
         GENEROUS_BUDGET,
         certificate_path,
@@ -214,8 +216,8 @@ def certify_scenes(
     )
 
     budget = GENEROUS_BUDGET if budget is None else budget
-    wanted = names or builtin_names()
-    unknown = [n for n in wanted if n not in builtin_names()]
+    wanted = [m for n in (names or builtin_names()) for m in (robot_names() if n == "robot" else [n])]
+    unknown = [n for n in wanted if n not in builtin_names() + robot_names()]
     if unknown:
         raise typer.BadParameter(f"not built-in scene(s): {', '.join(unknown)}; see `parkmind scenes list`")
     failed, default_failed, total = [], [], 0

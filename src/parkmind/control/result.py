@@ -8,6 +8,7 @@ from typing import Literal
 
 import numpy as np
 
+from parkmind.kinematics import get_model
 from parkmind.trajectory import Trajectory
 
 Status = Literal["reached", "collision", "boundary", "timeout", "goal_missed"]
@@ -98,14 +99,16 @@ class SimulationResult:
     segments_total: int
     segments_completed: int
     message: str = ""
+    kinematics: str = "bicycle"  # the vehicle model; for "diffdrive" ``delta`` holds omega [rad/s] and ``steer_rate`` the yaw acceleration [rad/s^2]
 
     @property
     def trajectory(self) -> Trajectory:
-        """The executed run as a :class:`~parkmind.trajectory.Trajectory` (segment = gear segment)."""
-        return Trajectory(
-            t=self.t, x=self.x, y=self.y, theta=self.theta, v=self.v, delta=self.delta,
-            a=self.a, steer_rate=self.steer_rate, segment=self.segment,
-        )  # fmt: skip
+        """The executed run as a :class:`~parkmind.trajectory.Trajectory` (segment = gear segment)
+        in the model's columns."""
+        model = get_model(self.kinematics)
+        states = np.column_stack([self.x, self.y, self.theta, self.v, self.delta])
+        controls = np.column_stack([self.a, self.steer_rate])
+        return Trajectory.from_arrays(self.t, states[:, : model.nx], controls, self.segment, self.kinematics)
 
     @property
     def collided(self) -> bool:

@@ -41,6 +41,7 @@ from parkmind.control.speed_profile import speed_profile
 from parkmind.control.stanley import stanley_steering
 from parkmind.errors import ParkmindError
 from parkmind.geometry import clearance_matrix, in_cfree
+from parkmind.kinematics import model_for, require
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import Trajectory
@@ -105,11 +106,12 @@ def simulate(
     overrides the default limit.
     """
     vehicle = scene.vehicle
-    if vehicle.kinematics != "bicycle":
-        raise ParkmindError(
-            f"closed-loop simulation needs a car-like vehicle (kinematics 'bicycle'); "
-            f"{vehicle.name!r} is {vehicle.kinematics!r}"
-        )
+    if model_for(vehicle).tracking == "unicycle":  # the robot: rotate in place, then track (control.unicycle)
+        from parkmind.control.unicycle import simulate_unicycle
+
+        return simulate_unicycle(scene, reference, disturbances=disturbances, plan_validated=plan_validated,
+                                 stop_on_collision=stop_on_collision, time_limit=time_limit)
+    require(vehicle, "the Stanley-PID closed-loop simulation", supported=("bicycle",))
     if len(reference) == 0:
         raise ParkmindError("cannot simulate an empty reference trajectory")
     dist = disturbances if disturbances is not None else Disturbances()

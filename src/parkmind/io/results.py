@@ -21,7 +21,7 @@ from parkmind.io.files import read_json_object
 from parkmind.plan.schema import parse_plan
 from parkmind.plan.types import ManeuverPlan
 from parkmind.scene.scene import Scene
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.trajectory import Trajectory, trajectory_fields
 
 
 def json_ready(value: Any) -> Any:
@@ -73,12 +73,19 @@ def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) ->
     traj = data.get("trajectory")
     if not isinstance(traj, dict):
         raise SceneFormatError("missing (the planner produced no trajectory)", source=source, field="trajectory")
-    missing = [k for k in STATE_FIELDS if k not in traj]
+    kinematics = traj.get("kinematics", "bicycle")
+    if kinematics != scene.vehicle.kinematics:
+        raise SceneFormatError(f"is for kinematics {kinematics!r} but the scene's vehicle {scene.vehicle.name!r} is "
+                               f"{scene.vehicle.kinematics!r}; use the scene the result was planned on",
+                               source=source, field="trajectory")
+    names = trajectory_fields(kinematics)
+    missing = [k for k in names if k not in traj]
     if missing:
         raise SceneFormatError(f"missing arrays {missing}", source=source, field="trajectory")
     try:
-        arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in STATE_FIELDS}
+        arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in names}
         arrays["segment"] = traj.get("segment")
+        arrays["kinematics"] = kinematics
         return Trajectory.from_dict(arrays, origin=scene.origin)
     except (TypeError, ValueError) as exc:
         raise SceneFormatError(f"malformed arrays: {exc}", source=source, field="trajectory") from None
@@ -99,7 +106,7 @@ def reference_from_result(data: dict, scene: Scene, *, source: str | None = None
         reference = result_trajectory(data, scene, source=source)
     else:
         _, reference = result_plan_and_trajectory(data, scene, source=source)
-    bad = [name for name in STATE_FIELDS if not np.all(np.isfinite(getattr(reference, name)))]
+    bad = [name for name in reference.fields if not np.all(np.isfinite(getattr(reference, name)))]
     if bad:
         raise SceneFormatError(f"arrays {bad} contain null, NaN or infinite values", source=source, field="trajectory")
     if len(reference) < 2:

@@ -39,6 +39,7 @@ from shapely.geometry import Polygon
 
 from parkmind.geometry.convex import convex_decomposition, workspace_exterior_pieces
 from parkmind.geometry.footprint import body_corners, footprint_corners
+from parkmind.kinematics import model_for
 from parkmind.ocp.result import Violation
 
 PieceKind = Literal["obstacle", "boundary"]
@@ -280,45 +281,17 @@ def interval_clearance(scene, poses) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 def excursion_bound(vehicle, X, U, dt: float) -> np.ndarray:
     """Upper bound ``(N,)`` [m] on how far the swept footprint of each knot interval leaves the
-    convex hull of its two end footprints (:func:`interval_hulls`), for the kinematic bicycle with
-    the interval's constant controls ``(a, omega)`` (``v``, ``delta`` linear in time).
-
-    The footprint at any time is the convex hull of its corners, so it suffices that every corner
-    stays within the bound of its own chord (which lies in the hull). A corner ``q`` (body frame,
-    from the rear axle) moves with velocity ``v R(theta) w(kappa)``, ``w = (1 - kappa q_y,
-    kappa q_x)``, ``kappa = tan(delta) / L``. Over the interval its path has length
-    ``l_q <= l_ref max|w|`` (``l_ref`` the rear-axle travel) and, while ``v`` keeps its sign, a
-    direction within ``beta = |dtheta| + |dpsi|`` of its chord (``dtheta <= l_ref max|kappa|``,
-    ``psi = atan2(kappa q_x, 1 - kappa q_y)`` is monotone in ``kappa``, and ``kappa`` in time), so
-    its distance from the chord is at most ``l_q sin(min(beta, pi/2)) / 2``; if ``v`` changes
-    sign, at most ``l_q / 2``. Loose (about 4x the arc sagitta of a uniform turn) but rigorous;
-    with the sedan's step bound and steering changes of up to ~0.2 rad per interval it stays
-    below ``d_safe - slack_tol``."""
-    X, U = np.asarray(X, dtype=float), np.asarray(U, dtype=float)
-    L = vehicle.wheelbase
-    v0, v1 = X[:-1, 3], X[1:, 3]  # v is linear in time on the interval
-    flip = v0 * v1 < 0.0
-    speed = np.maximum(np.abs(v0) + np.abs(v1), 1e-300)
-    l_ref = np.where(flip, 0.5 * dt * (v0**2 + v1**2) / speed, 0.5 * dt * (np.abs(v0) + np.abs(v1)))
-    k0, k1 = np.tan(X[:-1, 4]) / L, np.tan(X[1:, 4]) / L
-    k_abs = np.maximum(np.abs(k0), np.abs(k1))
-    q = body_corners(vehicle)  # (4, 2)
-    out = np.zeros(len(U))
-    for qx, qy in q:
-        w0, w1 = np.hypot(1.0 - k0 * qy, k0 * qx), np.hypot(1.0 - k1 * qy, k1 * qx)  # |w| convex in kappa
-        l_q = l_ref * np.maximum(w0, w1)
-        dpsi = np.abs(np.arctan2(k1 * qx, 1.0 - k1 * qy) - np.arctan2(k0 * qx, 1.0 - k0 * qy))
-        beta = np.minimum(l_ref * k_abs + dpsi, 0.5 * math.pi)
-        e = np.where(flip, 0.5 * l_q, 0.5 * l_q * np.sin(beta))
-        out = np.maximum(out, e)
-    return out
+    convex hull of its two end footprints (:func:`interval_hulls`), under the interval's constant
+    controls: the vehicle's kinematic model's bound (``KinematicModel.excursion_bound``; for the
+    car the bicycle argument of :class:`parkmind.kinematics.Bicycle`)."""
+    return model_for(vehicle).excursion_bound(vehicle, X, U, dt)
 
 
 def interval_violations(scene, X, required, times=None, U=None, dt: float | None = None) -> list[Violation]:
     """The interval rows of the OCP checked exactly: per obstacle and per boundary edge the worst
     interval whose hull (:func:`interval_hulls` of the poses ``X[:, :3]``, knots ``0..N``) is
     closer than needed. ``required`` [m] is per obstacle, then the boundary, shape ``(M + 1,)``,
-    as for the knots; with the states ``X (N + 1, 5)``, controls ``U (N, 2)`` and ``dt`` [s]
+    as for the knots; with the states ``X (N + 1, nx)``, controls ``U (N, nu)`` and ``dt`` [s]
     the need of interval ``t`` is at least its :func:`excursion_bound` as well. ``step`` of a
     violation is the interval's end knot ``t``; ``times`` ``(N + 1,)`` are the knot times [s].
 

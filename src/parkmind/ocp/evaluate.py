@@ -18,7 +18,8 @@ import shapely
 from parkmind.geometry.clearance import clearance_matrix
 from parkmind.geometry.footprint import footprint_corners, footprints
 from parkmind.ocp.collision import interval_violations
-from parkmind.ocp.model import step
+from parkmind.kinematics import model_for
+from parkmind.ocp.model import BICYCLE
 from parkmind.ocp.result import SegmentDiagnostics, Violation
 from parkmind.scene.pose import wrap_angle
 
@@ -82,15 +83,21 @@ def signed_clearance(scene, poses) -> Clearance:
     return Clearance(values[:, :m], values[:, m], edge.astype(int))
 
 
-def sweep_poses(X, U, dt: float, wheelbase: float, integrator: str, substeps: int, per_interval: int):
+def sweep_poses(X, U, dt: float, vehicle, integrator: str, substeps: int, per_interval: int):
     """Poses strictly between knots: ``per_interval - 1`` per interval, integrated from each knot
-    with its control. Returns ``(poses (M, 3), interval index (M,), time (M,))``."""
+    with its control under the vehicle's model (a number ``vehicle`` is the car's wheelbase).
+    Returns ``(poses (M, 3), interval index (M,), time (M,))``."""
+    if isinstance(vehicle, (int, float)):
+        model, params = BICYCLE, (float(vehicle),)
+    else:
+        model = model_for(vehicle)
+        params = model.parameters(vehicle)
     poses, owner, times = [], [], []
     for t in range(len(U)):
         x = np.asarray(X[t], dtype=float)
         h = dt / per_interval
         for m in range(1, per_interval):
-            x = step(x, U[t], h, wheelbase, integrator=integrator, substeps=max(1, substeps))
+            x = model.step(x, U[t], h, params, integrator=integrator, substeps=max(1, substeps))
             poses.append(x[:3])
             owner.append(t)
             times.append(t * dt + m * h)
@@ -165,7 +172,9 @@ def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options
     start = clearance_matrix(scene, np.asarray(x_init, dtype=float)[None, :3])[0]
     required = np.minimum(options.d_safe, np.maximum(start, 0.0)) - options.slack_tol
     knot_v, knot_min = collision_violations(scene, X[1:, :3], required, np.arange(1, N + 1), times[1:], between=False)
-    sweep, owner, st = sweep_poses(X, U, dt, veh.wheelbase, integrator, substeps, options.check_substeps)
+    model = model_for(veh)
+    params = model.parameters(veh)
+    sweep, owner, st = sweep_poses(X, U, dt, veh, integrator, substeps, options.check_substeps)
     sweep_v, sweep_min = collision_violations(scene, sweep, -options.overlap_tol, owner, st, between=True)
     # the interval rows, exactly: a slack in use or a missed piece shows here (docs/planners.md)
     hull_v = interval_violations(scene, X, required, times, U=U, dt=dt)
@@ -200,11 +209,11 @@ def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options
         )
     # -- dynamics defects (the transcription's own integrator)
     defects = np.array(
-        [np.abs(X[t + 1] - step(X[t], U[t], dt, veh.wheelbase, integrator=integrator, substeps=substeps)) for t in range(N)]
+        [np.abs(X[t + 1] - model.step(X[t], U[t], dt, params, integrator=integrator, substeps=substeps)) for t in range(N)]
     )
     if defects.size and defects.max() > options.dynamics_tol:
         t, i = np.unravel_index(int(np.argmax(defects)), defects.shape)
-        names, units = ("x", "y", "theta", "v", "delta"), ("m", "m", "rad", "m/s", "rad")
+        names, units = model.state_names, model.state_units
         viol.append(
             Violation("dynamics", float(defects[t, i]), units[i], int(t), float(times[t]), _pose(X[t]),
                       detail=f"dynamics defect {defects[t, i]:.2e} {units[i]} in {names[i]} over interval {t} "
@@ -213,14 +222,16 @@ def evaluate_iterate(scene, seg, sol: dict, x_init, anchor_theta: float, options
     # -- bounds
     tol = options.bounds_tol
     d = seg.direction
-    checks = [
-        ("steering angle |delta|", np.abs(X[1:, 4]), veh.max_steer, "rad", 1),
-        ("speed |v|", np.abs(X[1:, 3]), veh.max_speed, "m/s", 1),
-        (f"direction ({seg.mode}) sign of v", -d * X[1:, 3], 0.0, "m/s", 1),
-        ("acceleration |a|", np.abs(U[:, 0]), veh.max_accel, "m/s^2", 0),
-        ("steering rate |omega_delta|", np.abs(U[:, 1]), veh.max_steer_rate, "rad/s", 0),
-        ("travel per interval |v| dt", np.abs(X[1:-1, 3]) * dt, options.max_step, "m", 1),
-    ]
+    x_lo, x_hi = model.state_bounds(veh)
+    u_lo, u_hi = model.control_bounds(veh)
+    checks = [(f"{model.state_names[i]} |{model.state_names[i]}|", np.abs(X[1:, i]), x_hi[i], model.state_units[i], 1)
+              for i in range(3, model.nx)]
+    checks += [(f"direction ({seg.mode}) sign of v", -d * X[1:, 3], 0.0, "m/s", 1)]
+    checks += [(f"{model.control_names[j]} |{model.control_names[j]}|", np.abs(U[:, j]), u_hi[j], model.control_units[j], 0)
+               for j in range(model.nu)]
+    rates = np.array(model.interval_rates(X[1:-1].T)).reshape(-1, max(len(X) - 2, 0))
+    for rate, limit in zip(rates, model.interval_steps(veh, options.max_step)):
+        checks.append(("travel per interval |rate| dt", np.abs(rate) * dt, limit, "m", 1))
     for name, values, limit, unit, offset in checks:
         if not len(values):
             continue

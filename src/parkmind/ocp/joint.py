@@ -30,7 +30,8 @@ from dataclasses import replace
 import numpy as np
 
 from parkmind.ocp.evaluate import classify, evaluate_iterate, make_diagnostics
-from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates, path_collision
+from parkmind.ocp import guesses
+from parkmind.ocp.guess import PathGuess, path_collision
 from parkmind.ocp.result import SegmentResult, TryRecord
 from parkmind.ocp.nlp_try import TryStart, from_iterate, knot_trajectory, select_pieces, solve_try
 from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
@@ -50,8 +51,7 @@ def _near(theta_ref: float, theta: float) -> float:
 
 def _states(result: SegmentResult) -> tuple[np.ndarray, np.ndarray, float]:
     tr = result.trajectory
-    return (np.column_stack([tr.x, tr.y, tr.theta, tr.v, tr.delta]),
-            np.column_stack([tr.a[:-1], tr.steer_rate[:-1]]), float(tr.t[-1]))
+    return tr.states, tr.controls[:-1], float(tr.t[-1])
 
 
 def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[SegmentResult],
@@ -82,11 +82,11 @@ def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[Segment
     dt = T / sum(len(u) for u in Us)
     last = segs[-1]
     end = Xs[-1][-1]
-    cand_b = path_candidates(scene, end[:3], last.anchor.as_array(), last.direction, options.radius_factors)[0]
+    cand_b = guesses.candidates(scene, end[:3], last.anchor.as_array(), last.direction, options.radius_factors)[0]
     accel = options.accel_fraction * veh.max_accel
-    T_b = knot_guess(cand_b, MIN_PHASE, end, veh, options.v_nominal, accel).T
+    T_b = guesses.knots(cand_b, MIN_PHASE, end, veh, options.v_nominal, accel).T
     n_b = int(min(options.n_max_retry, max(MIN_PHASE, math.ceil(T_b / dt))))
-    kb = knot_guess(cand_b, n_b, end, veh, options.v_nominal, accel)
+    kb = guesses.knots(cand_b, n_b, end, veh, options.v_nominal, accel)
     X = np.vstack(Xs + [kb.X[1:]])
     U = np.vstack(Us + [kb.U])
     T += kb.T
@@ -132,7 +132,8 @@ def solve_chain(scene, x_init, segs: list[GroundedSegment], solved: list[Segment
         results.append(SegmentResult(
             success=True, status=status, solver_status=att.solver_status, iterations=iterations,
             solve_time=spent if seg is last else 0.0, cost=att.cost,
-            trajectory=knot_trajectory(part["X"], part["U"], part["T"], seg.index), diagnostics=diag, segment=seg.index,
+            trajectory=knot_trajectory(part["X"], part["U"], part["T"], seg.index, veh.kinematics), diagnostics=diag,
+            segment=seg.index,
         ))
         first, x0 = k, sol["X"][k]
     return tuple(results), record

@@ -23,6 +23,7 @@ from shapely.geometry import Polygon
 
 from parkmind.errors import SolverError
 from parkmind.geometry.footprint import body_corners, footprint, footprint_corners
+from parkmind.kinematics import model_for
 from parkmind.ocp.collision import ConvexPiece, environment_pieces, hyperplane_warm_start, select_per_knot
 from parkmind.ocp.evaluate import classify, evaluate_iterate
 from parkmind.ocp.guess import PathGuess
@@ -84,8 +85,8 @@ class TryStart:
     """What one try starts from."""
 
     cand: int  # index of the Dubins candidate
-    X: np.ndarray  # (N + 1, 5) warm start
-    U: np.ndarray  # (N, 2)
+    X: np.ndarray  # (N + 1, nx) warm start
+    U: np.ndarray  # (N, nu)
     T: float  # [s]
     T_bounds: tuple[float, float]  # [s]
     selection: list  # per knot 1..N, sets of piece indices
@@ -98,6 +99,7 @@ class TryStart:
 
 def solve_try(scene, x_init, seg, cand: PathGuess, start: TryStart, theta_anchor: float, options, transcription, solver) -> SolvedTry:
     veh = scene.vehicle
+    model = model_for(veh)
     pieces_all = environment_pieces(scene)
     X0, U0, N = start.X, start.U, len(start.U)
     sel = [sorted(s) for s in start.selection]
@@ -106,7 +108,7 @@ def solve_try(scene, x_init, seg, cand: PathGuess, start: TryStart, theta_anchor
     V = bucket(max([len(pieces_all[i].vertices) for i in used] + [3]), VERTEX_BUCKETS)
     t_build = time.perf_counter()
     try:
-        nlp = build_nlp(N, P, V, transcription, solver)
+        nlp = build_nlp(N, P, V, transcription, solver, model)
     except RuntimeError as exc:
         raise SolverError(f"could not set up the NLP solver {solver.plugin!r}: {exc}") from None
     build_time = time.perf_counter() - t_build
@@ -127,23 +129,24 @@ def solve_try(scene, x_init, seg, cand: PathGuess, start: TryStart, theta_anchor
     corners = footprint_corners(veh, X0[:, :3])
     phi0, b0, s0 = hyperplane_warm_start(corners[1:], slots, options.d_safe, prev_corners=corners[:-1])
     p = lay.join_p(
-        veh.wheelbase, body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
-        options.weights.vector(), margins, vertices, phi0, b0,
+        model.parameters(veh), body_corners(veh), [seg.anchor.x, seg.anchor.y, theta_anchor], seg.w_pos, seg.w_theta,
+        options.weights.vector(model), margins, vertices, phi0, b0,
     )
     # -- bounds
     inf = np.inf
     minx, miny, maxx, maxy = scene.workspace.bounds
     d = seg.direction  # +1 forward, -1 reverse; 0 (ocp.signed): v may take either sign
-    v_lo, v_hi = (0.0 if d > 0 else -veh.max_speed), (0.0 if d < 0 else veh.max_speed)
-    Xlo = np.tile([minx, miny, -inf, v_lo, -veh.max_steer], (N + 1, 1))
-    Xhi = np.tile([maxx, maxy, inf, v_hi, veh.max_steer], (N + 1, 1))
+    x_lo, x_hi = model.state_bounds(veh)  # the car: v, delta; the robot: v, omega
+    x_lo[:2], x_hi[:2] = (minx, miny), (maxx, maxy)
+    x_lo[3], x_hi[3] = model.mode_speed_bounds(veh, d)
+    Xlo, Xhi = np.tile(x_lo, (N + 1, 1)), np.tile(x_hi, (N + 1, 1))
     Xlo[0] = Xhi[0] = x_init
     Xlo[-1, 3] = Xhi[-1, 3] = 0.0
     if start.phases is not None:  # consecutive segments in one NLP, joined at stops (ocp.joint)
         first = 0
         for k, dd, lo, hi in start.phases:
             rows = slice(first + 1, k)
-            Xlo[rows, 3], Xhi[rows, 3] = (0.0 if dd > 0 else -veh.max_speed), (0.0 if dd < 0 else veh.max_speed)
+            Xlo[rows, 3], Xhi[rows, 3] = model.mode_speed_bounds(veh, dd)
             if k < N:  # a stop inside a terminal region; the last phase ends in the segment's own
                 Xlo[k, :3], Xhi[k, :3] = lo, hi
                 Xlo[k, 3] = Xhi[k, 3] = 0.0
@@ -151,16 +154,18 @@ def solve_try(scene, x_init, seg, cand: PathGuess, start: TryStart, theta_anchor
     if seg.radius == 0.0:
         Xlo[-1, :2] = Xhi[-1, :2] = [seg.anchor.x, seg.anchor.y]
     Xlo[-1, 2], Xhi[-1, 2] = theta_anchor - seg.heading_tol, theta_anchor + seg.heading_tol
-    Ulo = np.tile([-veh.max_accel, -veh.max_steer_rate], (N, 1))
+    u_lo, u_hi = model.control_bounds(veh)
+    Ulo, Uhi = np.tile(u_lo, (N, 1)), np.tile(u_hi, (N, 1))
     t_lo, t_hi = start.T_bounds
     zeros, infs = np.zeros((N, P)), np.full((N, P), inf)
     lbx = lay.join_w(Xlo, Ulo, t_lo, -infs, -infs, zeros)
-    ubx = lay.join_w(Xhi, -Ulo, t_hi, infs, infs, infs)
+    ubx = lay.join_w(Xhi, Uhi, t_hi, infs, infs, infs)
     w0 = np.clip(lay.join_w(X0, U0, start.T, phi0, b0, s0), lbx, ubx)
-    n_sep, n_step = lay.n_g_sep, N - 1
-    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), np.full(n_step, -start.max_step), [-inf]])
+    n_sep = lay.n_g_sep
+    steps = np.repeat(model.interval_steps(veh, start.max_step), N - 1)  # the car: travel; the robot: also the turn
+    lbg = np.concatenate([np.zeros(lay.n_g_dyn), np.zeros(n_sep), -steps, [-inf]])
     ubg = np.concatenate([
-        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), np.full(n_step, start.max_step),
+        np.zeros(lay.n_g_dyn), np.full(n_sep, inf), steps,
         [inf if seg.radius == 0.0 else seg.radius**2],
     ])
     # -- solve
@@ -200,10 +205,8 @@ def from_iterate(scene, start: TryStart, att: SolvedTry, options) -> TryStart | 
                    reason=f"re-solve from the last iterate with {added} more knot/piece pairs")
 
 
-def knot_trajectory(X, U, T, index: int) -> Trajectory:
+def knot_trajectory(X, U, T, index: int, kinematics: str = "bicycle") -> Trajectory:
+    """Knots ``X (N + 1, nx)``, controls ``U (N, nu)`` over ``T`` [s] as a trajectory of segment ``index``."""
     N = len(U)
-    return Trajectory(
-        t=np.linspace(0.0, T, N + 1), x=X[:, 0], y=X[:, 1], theta=X[:, 2], v=X[:, 3], delta=X[:, 4],
-        a=np.append(U[:, 0], U[-1, 0]), steer_rate=np.append(U[:, 1], U[-1, 1]), segment=np.full(N + 1, index),
-    )
+    return Trajectory.from_arrays(np.linspace(0.0, T, N + 1), X, U, np.full(N + 1, index), kinematics)
 

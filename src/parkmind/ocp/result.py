@@ -150,9 +150,9 @@ class SegmentResult:
 
     @property
     def final_state(self) -> np.ndarray:
-        """``[x, y, theta, v, delta]`` at the last knot: the next segment's ``x_init``."""
-        tr = self.trajectory
-        return np.array([tr.x[-1], tr.y[-1], tr.theta[-1], tr.v[-1], tr.delta[-1]])
+        """The model's state (the car: ``[x, y, theta, v, delta]``) at the last knot: the next
+        segment's ``x_init``."""
+        return self.trajectory.states[-1].copy()
 
     def to_dict(self, origin=(0.0, 0.0)) -> dict:
         """JSON-ready dict (world coordinates with ``origin``)."""

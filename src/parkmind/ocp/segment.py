@@ -17,12 +17,13 @@ import numpy as np
 from parkmind.deadline import current_deadline
 from parkmind.errors import SolverError
 from parkmind.ocp.evaluate import blocked_terminal_region, make_diagnostics
-from parkmind.ocp.guess import PathGuess, knot_guess, path_candidates
-from parkmind.ocp.model import NX
+from parkmind.kinematics import Bicycle, model_for
+from parkmind.ocp import guesses
+from parkmind.ocp.guess import PathGuess
 from parkmind.ocp.nlp_try import SolvedTry, TryStart, from_iterate, knot_trajectory, select_pieces, solve_try
 from parkmind.ocp.result import SegmentResult, TryRecord
 from parkmind.ocp.solvers import Ipopt
-from parkmind.ocp.transcription import WEIGHT_NAMES, MultipleShooting
+from parkmind.ocp.transcription import MultipleShooting, weight_names
 
 D_SAFE = 0.05  # [m] required footprint clearance d_safe (paper eq. 8)
 N_BUCKETS = (15, 20, 25, 30, 35, 40, 50, 60, 70, 80, 100, 120)  # interval counts (NLP structures)
@@ -47,9 +48,12 @@ class CostWeights:
     w_slack2: float = 1.0e4  # obstacle slack, quadratic [1/m^2]
     w_stop: float = 10.0  # terminal speed^2 (stop penalty of Phi_i; v_T = 0 is also a bound)
     w_plane: float = 1.0e-3  # proximal term keeping hyperplane variables near their warm start
+    w_yaw_accel: float = 1.0  # yaw acceleration^2 (models that turn in place)
+    w_yaw_rate: float = 0.2  # yaw rate^2 (models that turn in place)
 
-    def vector(self) -> np.ndarray:
-        return np.array([getattr(self, name) for name in WEIGHT_NAMES], dtype=float)
+    def vector(self, model=None) -> np.ndarray:
+        """The weights in the NLP's parameter order for ``model`` (default: the car)."""
+        return np.array([getattr(self, name) for name in weight_names(model or Bicycle())], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -91,9 +95,8 @@ class SegmentOptions:
         ``k * kappa_max * step`` with ``k = a b / (a + b)`` (``a``, ``b`` the rear and front
         overhang of the body from the rear axle, where the inner side is nearest the turning
         centre); ``max_step`` keeps that within ``inter_knot_budget`` (docs/ocp.md)."""
-        a, b = vehicle.rear_overhang, vehicle.length - vehicle.rear_overhang
-        k = HULL_BULGE_FACTOR * a * b / (a + b) * vehicle.max_curvature
-        max_step = self.max_step if self.max_step is not None else min(MAX_STEP_CAP, self.inter_knot_budget / k if k > 0 else MAX_STEP_CAP)
+        max_step = self.max_step if self.max_step is not None else model_for(vehicle).max_step_for_budget(
+            vehicle, self.inter_knot_budget, MAX_STEP_CAP, HULL_BULGE_FACTOR)
         step_length = self.step_length if self.step_length is not None else 0.8 * max_step
         return replace(self, max_step=float(max_step), step_length=float(step_length))
 
@@ -117,14 +120,11 @@ def choose_n(length: float, options: SegmentOptions, cap: int | None = None) -> 
 
 
 def _check_inputs(scene, x_init, seg) -> np.ndarray:
+    model = model_for(scene.vehicle)
     x = np.asarray(x_init, dtype=float).ravel()
-    if x.shape != (NX,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x_init must be 5 finite numbers [x, y, theta, v, delta], got {x_init!r}")
-    if scene.vehicle.kinematics != "bicycle":
-        raise SolverError(
-            f"the segment OCP models a kinematic bicycle; vehicle {scene.vehicle.name!r} has "
-            f"kinematics {scene.vehicle.kinematics!r}. Use a car-like preset (sedan, tpcap)."
-        )
+    if x.shape != (model.nx,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x_init must be {model.nx} finite numbers [{', '.join(model.state_names)}], got {x_init!r}")
+    guesses.check_supported(scene.vehicle)
     if seg.mode not in ("forward", "reverse"):
         raise ValueError(f"segment mode must be 'forward' or 'reverse', got {seg.mode!r}")
     return x
@@ -132,7 +132,7 @@ def _check_inputs(scene, x_init, seg) -> np.ndarray:
 
 def _fresh_start(scene, x_init, cands, ci: int, N: int, factor: float, extended: bool, reason: str, options) -> TryStart:
     veh = scene.vehicle
-    k = knot_guess(cands[ci], N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
+    k = guesses.knots(cands[ci], N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
     t_lo = max(options.time_bounds[0] * k.T, options.min_dt * N)
     t_hi = max(options.time_bounds[1] * k.T * factor, t_lo + 1.0)
     # a fixed (user-chosen) N too small for the path at max_step would make the OCP infeasible
@@ -174,7 +174,8 @@ def solve_segment(
     transcription: MultipleShooting = MultipleShooting(),
     solver=Ipopt(),
 ) -> SegmentResult:
-    """Solve the OCP of grounded segment ``seg`` from state ``x_init = [x, y, theta, v, delta]``
+    """Solve the OCP of grounded segment ``seg`` from state ``x_init`` (the model's state; the car:
+    ``[x, y, theta, v, delta]``)
     (local frame; the previous segment's final state, including v and delta).
 
     Non-convergence and infeasibility are statuses of the returned :class:`SegmentResult`, never
@@ -183,7 +184,7 @@ def solve_segment(
     """
     x_init = _check_inputs(scene, x_init, seg)
     options = options.resolved(scene.vehicle)
-    cands = path_candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
+    cands = guesses.candidates(scene, x_init[:3], seg.anchor.as_array(), seg.direction, options.radius_factors)
     blocked = blocked_terminal_region(scene, seg)
     if blocked:
         return _blocked_result(scene, x_init, seg, cands[0], blocked, options, transcription)
@@ -202,7 +203,7 @@ def solve_segment(
             break
         start = _next_start(scene, x_init, att, start, cands, transcription, options)
     best = next((a for a in attempts if a.status == "solved"), None) or min(attempts, key=lambda a: a.score)
-    traj = knot_trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index)
+    traj = knot_trajectory(best.sol["X"], best.sol["U"], best.sol["T"], seg.index, scene.vehicle.kinematics)
     tries = [a.record for a in attempts]
     diag = make_diagnostics(
         seg, best.violations, best.info, scene.pose_violations(seg.anchor), tries, best.status, best.solver_status,
@@ -238,7 +239,7 @@ def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, trans
     """Result for a provably unreachable terminal region: no solve; the trajectory is the guess."""
     N = transcription.N if transcription.N is not None else choose_n(cand.length, options)
     veh = scene.vehicle
-    knots = knot_guess(cand, N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
+    knots = guesses.knots(cand, N, x_init, veh, options.v_nominal, options.accel_fraction * veh.max_accel)
     worst = blocked[0]
     info = {
         "terminal_position_error": math.nan,
@@ -254,5 +255,6 @@ def _blocked_result(scene, x_init, seg, cand: PathGuess, blocked, options, trans
     diag = make_diagnostics(seg, blocked, info, scene.pose_violations(seg.anchor), [], "collision", "not_solved", 0)
     return SegmentResult(
         success=False, status="collision", solver_status="not_solved", iterations=0, solve_time=0.0, cost=math.nan,
-        trajectory=knot_trajectory(knots.X, knots.U, knots.T, seg.index), diagnostics=diag, segment=seg.index,
+        trajectory=knot_trajectory(knots.X, knots.U, knots.T, seg.index, veh.kinematics), diagnostics=diag,
+        segment=seg.index,
     )

@@ -39,6 +39,7 @@ from typing import Callable
 import numpy as np
 
 from parkmind.deadline import current_deadline
+from parkmind.kinematics import model_for
 from parkmind.ocp.grounding import GroundingParams, ground_plan, terminal_errors, terminal_region_dict
 from parkmind.ocp.joint import solve_chain
 from parkmind.ocp.result import SegmentResult
@@ -137,9 +138,10 @@ class PlanResult:
 
 
 def initial_state(scene: Scene) -> np.ndarray:
-    """``x_init`` of the first segment: the start pose, at rest, wheels straight."""
+    """``x_init`` of the first segment: the start pose, at rest (the car: wheels straight; every
+    state after ``v`` zero)."""
     s = scene.start
-    return np.array([s.x, s.y, s.theta, 0.0, 0.0])
+    return np.concatenate([[s.x, s.y, s.theta], np.zeros(model_for(scene.vehicle).nx - 3)])
 
 
 def tightened(seg: GroundedSegment, params: GroundingParams) -> GroundedSegment:

@@ -37,7 +37,8 @@ from parkmind.ocp.budgeted import DIED_STATUS, KILLED_STATUS, BudgetedIpopt, Dea
 from parkmind.ocp.evaluate import make_diagnostics
 from parkmind.ocp.grounding import GOAL_HEADING_TOL, GOAL_RADIUS
 from parkmind.ocp.guess import T_MIN, KnotGuess, PathGuess, path_collision, speed_profile
-from parkmind.ocp.model import NX, step
+from parkmind.kinematics import require
+from parkmind.ocp.model import BICYCLE, step
 from parkmind.ocp.result import SegmentDiagnostics, TryRecord, finite_or_none
 from parkmind.ocp.nlp_try import TryStart, from_iterate, select_pieces, solve_try
 from parkmind.ocp.segment import STEP_SLACK, SegmentOptions
@@ -369,13 +370,11 @@ def solve_signed(
     ``N max_step``; the horizon bound ``T_hi`` grows with it as well); ``transcription.N``
     overrides. ``label`` names the guess in the diagnostics. Raises only for bad input
     (``ValueError``) or an unusable back end / vehicle (:class:`~parkmind.errors.SolverError`)."""
-    x = np.asarray(x_init, dtype=float).ravel()
-    if x.shape != (NX,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"x_init must be 5 finite numbers [x, y, theta, v, delta], got {x_init!r}")
     veh = scene.vehicle
-    if veh.kinematics != "bicycle":
-        raise SolverError(f"the signed OCP models a kinematic bicycle; vehicle {veh.name!r} has kinematics "
-                          f"{veh.kinematics!r}. Use a car-like preset (sedan, tpcap).")
+    require(veh, "the signed-speed OCP (Direct OCP, HA*+OCP, SMC-OCP)", supported=("bicycle",))
+    x = np.asarray(x_init, dtype=float).ravel()
+    if x.shape != (BICYCLE.nx,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"x_init must be 5 finite numbers [x, y, theta, v, delta], got {x_init!r}")
     goal = scene.goal if goal is None else goal
     base = options.base.resolved(veh)
     if not isinstance(guess, Trajectory):

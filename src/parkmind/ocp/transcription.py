@@ -1,6 +1,9 @@
 """Direct multiple-shooting transcription of the segment OCP (paper eq. 8) into a CasADi NLP.
 
-Decision vector ``w`` (in this order): knot states ``X (N+1, 5)``, controls ``U (N, 2)``, the
+Sizes and the dynamics come from the vehicle's kinematic model (:mod:`parkmind.kinematics`,
+``nx`` states, ``nu`` controls; the car: 5 and 2).
+
+Decision vector ``w`` (in this order): knot states ``X (N+1, nx)``, controls ``U (N, nu)``, the
 free horizon ``T`` [s] (``dt = T / N``), and per knot ``t = 1..N`` and environment piece ``j``
 the hyperplane angle ``PHI``, offset ``B`` and obstacle slack ``S`` (each ``(N, P)``).
 
@@ -15,11 +18,12 @@ row count grows with the local clutter, not with the whole scene. Unused slots h
 dummy triangles, and pieces with fewer than ``V`` vertices repeat their centroid (a strictly
 interior point, so its rows are never active).
 
-Constraint rows ``g`` (in this order): dynamics defects ``(N, 5) == 0``; separation rows
+Constraint rows ``g`` (in this order): dynamics defects ``(N, nx) == 0``; separation rows
 ``(N, P, 8 + V) >= 0`` (:func:`parkmind.ocp.collision.separation_rows`: the corners of knot
 ``t`` and of knot ``t - 1`` against the same hyperplane, then the piece vertices); then
-``v_t dt`` for knots 1..N-1 (travel per interval, ``|.| <= max_step``: bounds the motion between
-knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window,
+per rate of the model's ``interval_rates`` (the car: ``v``; the robot: ``v``, ``omega``) its
+value times ``dt`` for knots 1..N-1 (travel per interval, ``|.| <= max_step``: bounds the motion
+between knots, see docs/ocp.md); terminal disc ``|p_T - p_i|^2 <= r_i^2``. The terminal heading window,
 ``v_T = 0``, the exact-point goal (a goal region of radius 0), the mode sign of ``v`` and the actuator limits are bounds.
 """
 
@@ -35,10 +39,18 @@ import numpy as np
 
 from parkmind.errors import ConfigError
 from parkmind.ocp.collision import footprint_corner_expr, separation_rows
-from parkmind.ocp.model import INTEGRATORS, NU, NX, step
+from parkmind.kinematics import Bicycle, KinematicModel, get_model
+from parkmind.ocp.model import INTEGRATORS
 
-# parameter layout (names and sizes, before the N- and P-dependent blocks)
-WEIGHT_NAMES = ("w_a", "w_steer_rate", "w_delta", "w_v", "w_time", "w_slack", "w_slack2", "w_stop", "w_plane")
+# parameter layout (names and sizes, before the N- and P-dependent blocks): the model's stage-term
+# weights (``KinematicModel.stage_terms``), then these
+SCALAR_WEIGHT_NAMES = ("w_time", "w_slack", "w_slack2", "w_stop", "w_plane")
+WEIGHT_NAMES = ("w_a", "w_steer_rate", "w_delta", "w_v") + SCALAR_WEIGHT_NAMES  # the car's (bicycle)
+
+
+def weight_names(model: KinematicModel) -> tuple[str, ...]:
+    """:class:`parkmind.ocp.segment.CostWeights` fields in parameter order for ``model``."""
+    return tuple(term[2] for term in model.stage_terms) + SCALAR_WEIGHT_NAMES
 N_MIN_ALLOWED = 2
 
 
@@ -68,15 +80,33 @@ class Layout:
     N: int
     P: int
     V: int
+    model_name: str = "bicycle"
+
+    @property
+    def model(self) -> KinematicModel:
+        return get_model(self.model_name)
+
+    @property
+    def nx(self) -> int:
+        return self.model.nx
+
+    @property
+    def nu(self) -> int:
+        return self.model.nu
+
+    @property
+    def n_rates(self) -> int:
+        """Rows per knot bounded per interval (``interval_rates``)."""
+        return len(self.model.interval_rates(np.zeros((self.nx, 1))))
 
     # decision vector
     @property
     def n_x(self) -> int:
-        return (self.N + 1) * NX
+        return (self.N + 1) * self.nx
 
     @property
     def n_u(self) -> int:
-        return self.N * NU
+        return self.N * self.nu
 
     @property
     def n_w(self) -> int:
@@ -85,9 +115,9 @@ class Layout:
     def split_w(self, w: np.ndarray) -> dict:
         w = np.asarray(w, dtype=float).ravel()
         o = 0
-        X = w[o : o + self.n_x].reshape(self.N + 1, NX)
+        X = w[o : o + self.n_x].reshape(self.N + 1, self.nx)
         o += self.n_x
-        U = w[o : o + self.n_u].reshape(self.N, NU)
+        U = w[o : o + self.n_u].reshape(self.N, self.nu)
         o += self.n_u
         T = float(w[o])
         o += 1
@@ -100,17 +130,21 @@ class Layout:
     def join_w(self, X, U, T, PHI, B, S) -> np.ndarray:
         return np.concatenate([np.ravel(X), np.ravel(U), [float(T)], np.ravel(PHI), np.ravel(B), np.ravel(S)])
 
-    # parameters: wheelbase, body corners (4x2), anchor (3), w_pos, w_theta, weights,
-    # margins per (knot 1..N, slot) (N, P), piece vertices per knot (N, P, V, 2), plane references
-    # PHI0, B0 (N, P)
+    # parameters: model parameters (the car: wheelbase), body corners (4x2), anchor (3), w_pos,
+    # w_theta, weights, margins per (knot 1..N, slot) (N, P), piece vertices per knot (N, P, V, 2),
+    # plane references PHI0, B0 (N, P)
+    @property
+    def n_weights(self) -> int:
+        return len(self.model.stage_terms) + len(SCALAR_WEIGHT_NAMES)
+
     @property
     def n_p(self) -> int:
-        return 1 + 8 + 3 + 2 + len(WEIGHT_NAMES) + self.N * self.P * (1 + self.V * 2 + 2)
+        return self.model.n_params + 8 + 3 + 2 + self.n_weights + self.N * self.P * (1 + self.V * 2 + 2)
 
-    def join_p(self, wheelbase, corners_body, anchor, w_pos, w_theta, weights, margins, vertices, phi0, b0) -> np.ndarray:
+    def join_p(self, model_params, corners_body, anchor, w_pos, w_theta, weights, margins, vertices, phi0, b0) -> np.ndarray:
         return np.concatenate(
             [
-                [float(wheelbase)],
+                np.asarray(model_params, dtype=float).ravel(),
                 np.asarray(corners_body, dtype=float).ravel(),
                 np.asarray(anchor, dtype=float),
                 [float(w_pos), float(w_theta)],
@@ -125,7 +159,7 @@ class Layout:
     # constraints
     @property
     def n_g_dyn(self) -> int:
-        return self.N * NX
+        return self.N * self.nx
 
     @property
     def rows_per_pair(self) -> int:
@@ -137,7 +171,7 @@ class Layout:
 
     @property
     def n_g(self) -> int:
-        return self.n_g_dyn + self.n_g_sep + (self.N - 1) + 1
+        return self.n_g_dyn + self.n_g_sep + self.n_rates * (self.N - 1) + 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,6 +186,7 @@ class SegmentNLP:
 
 def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     N, P, V = layout.N, layout.P, layout.V
+    model, NX, NU = layout.model, layout.nx, layout.nu
     w = ca.SX.sym("w", layout.n_w)
     p = ca.SX.sym("p", layout.n_p)
     # -- unpack decision variables
@@ -168,16 +203,17 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     S = ca.reshape(w[o + 2 * npj : o + 3 * npj], P, N)
     # -- unpack parameters
     o = 0
-    L = p[o]
-    o += 1
+    L = p[o : o + model.n_params]
+    o += model.n_params
     cb = ca.reshape(p[o : o + 8], 2, 4)  # column k = corner k
     o += 8
     anchor = p[o : o + 3]
     o += 3
     w_pos, w_theta = p[o], p[o + 1]
     o += 2
-    wt = {name: p[o + i] for i, name in enumerate(WEIGHT_NAMES)}
-    o += len(WEIGHT_NAMES)
+    names = weight_names(model)
+    wt = {name: p[o + i] for i, name in enumerate(names)}
+    o += len(names)
     margins = ca.reshape(p[o : o + npj], P, N)  # column t-1 = knot t
     o += npj
     nv = N * P * V
@@ -187,11 +223,11 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     B0 = ca.reshape(p[o + npj : o + 2 * npj], P, N)
 
     dt = T / N
-    step_fn, stage_fn, sep_fn = _knot_functions(P, V, integrator, substeps)
+    step_fn, stage_fn, sep_fn = _knot_functions(P, V, integrator, substeps, model.name)
     # mapped over the N intervals / knots 1..N (built in C++, not in a Python loop)
     x_next = step_fn.map(N)(X[:, :N], U, dt, L)
     g_dyn = [ca.vec(X[:, 1:] - x_next)]  # column t = interval t
-    weights_stage = ca.vertcat(wt["w_a"], wt["w_steer_rate"], wt["w_delta"], wt["w_v"])
+    weights_stage = ca.vertcat(*[wt[term[2]] for term in model.stage_terms])
     stage = dt * ca.sum2(stage_fn.map(N)(X[:, :N], U, weights_stage))
     rows = sep_fn.map(N)(X[:, 1:], X[:, :N], PHI, B, S, margins, verts, cb)  # (P * (8 + V), N)
     g_sep = [ca.vec(rows)]
@@ -202,7 +238,8 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
     terminal = w_pos * ((xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2) + w_theta * dtheta**2
     terminal += wt["w_stop"] * xT[3] ** 2
     f = stage + wt["w_time"] * T + slack_cost + plane_cost + terminal
-    g_step = (X[3, 1:N] * dt).T  # travel per interval of knots 1..N-1, bounded by +-max_step
+    # travel (and turn) per interval of knots 1..N-1, bounded by the model's interval steps
+    g_step = ca.vertcat(*[(rate * dt).T for rate in model.interval_rates(X[:, 1:N], lib=ca)])
     g_term = (xT[0] - anchor[0]) ** 2 + (xT[1] - anchor[1]) ** 2
     g = ca.vertcat(*g_dyn, *g_sep, g_step, g_term)
     assert g.shape[0] == layout.n_g
@@ -210,12 +247,19 @@ def _symbolic_problem(layout: Layout, integrator: str, substeps: int) -> dict:
 
 
 @lru_cache(maxsize=64)
-def _knot_functions(P: int, V: int, integrator: str, substeps: int):
+def _knot_functions(P: int, V: int, integrator: str, substeps: int, model_name: str = "bicycle"):
     """CasADi functions of one interval / knot: RK4 step, stage cost, separation rows."""
-    x, u, dt, L = ca.SX.sym("x", NX), ca.SX.sym("u", NU), ca.SX.sym("dt"), ca.SX.sym("L")
-    step_fn = ca.Function("step", [x, u, dt, L], [step(x, u, dt, L, integrator=integrator, substeps=substeps, lib=ca)])
-    wst = ca.SX.sym("w", 4)
-    stage_fn = ca.Function("stage", [x, u, wst], [wst[0] * u[0] ** 2 + wst[1] * u[1] ** 2 + wst[2] * x[4] ** 2 + wst[3] * x[3] ** 2])
+    model = get_model(model_name)
+    NX = model.nx
+    x, u, dt = ca.SX.sym("x", NX), ca.SX.sym("u", model.nu), ca.SX.sym("dt")
+    L = ca.SX.sym("L", model.n_params)
+    step_fn = ca.Function("step", [x, u, dt, L], [model.step(x, u, dt, L, integrator=integrator, substeps=substeps, lib=ca)])
+    terms = model.stage_terms
+    wst = ca.SX.sym("w", len(terms))
+    stage = 0
+    for i, (kind, index, _) in enumerate(terms):
+        stage = stage + wst[i] * (u if kind == "u" else x)[index] ** 2
+    stage_fn = ca.Function("stage", [x, u, wst], [stage])
     phi, b, sl = ca.SX.sym("phi", P), ca.SX.sym("b", P), ca.SX.sym("s", P)
     x_prev, margin = ca.SX.sym("x_prev", NX), ca.SX.sym("margin", P)
     verts, cb = ca.SX.sym("verts", 2, P * V), ca.SX.sym("cb", 2, 4)
@@ -290,7 +334,7 @@ def cache_info() -> CacheInfo:
     return CacheInfo(len(_CACHE), _max_entries(), _STATS["hits"], _STATS["misses"], _STATS["evictions"])
 
 
-def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver) -> SegmentNLP:
+def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver, model: KinematicModel = Bicycle()) -> SegmentNLP:
     """The NLP for one structure, built on first use and cached (keyed also on the solver).
 
     The cache is an LRU of at most ``cache_info().max_entries`` NLPs (default
@@ -298,15 +342,16 @@ def build_nlp(N: int, P: int, V: int, transcription: MultipleShooting, solver) -
     :func:`set_cache_size`): an entry costs about 30 MB at N=40, P=4 and 380 MB at N=300, P=16
     (docs/planners.md). A solver with a ``wrap(function)`` method (e.g.
     :class:`parkmind.ocp.budgeted.BudgetedIpopt`) wraps the built ``nlpsol`` function."""
-    key = (N, P, V, transcription.integrator, transcription.substeps, solver.key())
+    key = (N, P, V, transcription.integrator, transcription.substeps, solver.key(), model.name)
     nlp = _CACHE.get(key)
     if nlp is not None:
         _CACHE.move_to_end(key)
         _STATS["hits"] += 1
         return nlp
-    layout = Layout(N, P, V)
+    layout = Layout(N, P, V, model.name)
     problem = _symbolic_problem(layout, transcription.integrator, transcription.substeps)
-    fn = ca.nlpsol(f"segment_N{N}_P{P}_V{V}", solver.plugin, problem, solver.options())
+    prefix = "segment" if model.name == "bicycle" else "segment_" + "".join(c if c.isalnum() else "x" for c in model.name)
+    fn = ca.nlpsol(f"{prefix}_N{N}_P{P}_V{V}", solver.plugin, problem, solver.options())
     wrap = getattr(solver, "wrap", None)
     nlp = SegmentNLP(layout, wrap(fn) if wrap is not None else fn, transcription.integrator, transcription.substeps)
     _STATS["misses"] += 1

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from parkmind.deadline import Deadline, deadline_scope
-from parkmind.errors import BudgetExhausted, ConfigError, ParkmindError
+from parkmind.errors import BudgetExhausted, ConfigError, ParkmindError, UnsupportedPlatformError
 from parkmind.ocp.grounding import terminal_region_dict
 from parkmind.ocp.sequential import RESULT_FORMAT
 from parkmind.plan.schema import plan_to_dict
@@ -143,11 +143,24 @@ class Planner(ABC):
     deadline and turns domain errors into a failed result."""
 
     name: str = ""
+    platforms: tuple[str, ...] = ("bicycle",)  # kinematic models (parkmind.kinematics) this planner supports
+
+    def supports(self, vehicle) -> bool:
+        """Whether this planner plans for ``vehicle``'s kinematic model."""
+        return vehicle.kinematics in self.platforms
 
     def plan(self, scene: Scene, *, budget: float = DEFAULT_BUDGET) -> PlannerResult:
-        """Plan ``scene`` within ``budget`` seconds of wall-clock time."""
+        """Plan ``scene`` within ``budget`` seconds of wall-clock time. Raises
+        :class:`~parkmind.errors.UnsupportedPlatformError` (bad input, CLI exit 2) when the
+        scene's vehicle is not one of :attr:`platforms`."""
         if isinstance(budget, bool) or not isinstance(budget, (int, float)) or not (math.isfinite(budget) and budget > 0):
             raise ConfigError(f"planning budget must be a finite number of seconds > 0, got {budget!r}")
+        if not self.supports(scene.vehicle):
+            raise UnsupportedPlatformError(
+                f"planner {self.name!r} does not support vehicle {scene.vehicle.name!r} (kinematics "
+                f"{scene.vehicle.kinematics!r}); it plans for {', '.join(self.platforms)}. "
+                "Choose another planner (parkmind bench lists which support it) or vehicle."
+            )
         t0 = time.perf_counter()
         b = Budget(t0, t0 + float(budget))
         try:

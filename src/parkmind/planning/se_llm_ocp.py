@@ -30,6 +30,7 @@ class SELLMOCPPlanner(Planner):
     caps its search time by the budget)."""
 
     name = "se-llm-ocp"
+    platforms = ("bicycle", "diffdrive")  # the segment OCP has initial guesses for both (ocp.guesses)
 
     def __init__(self, decider: Decider | str | None = None, options: OnlineOptions | None = None,
                  knowledge: KnowledgeBase = EMPTY):

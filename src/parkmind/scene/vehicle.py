@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields
-from typing import Literal
-
 from parkmind.errors import SceneFormatError, UnknownPresetError
+from parkmind.kinematics.registry import get_model, known_models
 
-Kinematics = Literal["bicycle", "diffdrive"]
+Kinematics = str  # a registered kinematic model name (parkmind.kinematics): "bicycle", "diffdrive", ...
 
 MIN_DIMENSION = 1.0e-3  # [m] smallest length, width, wheelbase, turning radius accepted
 MAX_DIMENSION = 100.0  # [m] largest length, width, wheelbase, turning radius accepted
@@ -41,6 +40,7 @@ class VehicleParams:
     max_accel: float = 1.0  # [m/s^2] |a|
     max_steer_rate: float = 0.7  # [rad/s] |omega_delta|
     max_yaw_rate: float = 1.0  # [rad/s] |omega| (diffdrive only)
+    max_yaw_accel: float = 2.0  # [rad/s^2] |d omega / dt| (diffdrive only)
     kinematics: Kinematics = "bicycle"
     name: str = "custom"
 
@@ -52,12 +52,13 @@ class VehicleParams:
             if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
                 raise SceneFormatError(f"must be a finite number, got {value!r}", field=f"vehicle.{f.name}")
             object.__setattr__(self, f.name, float(value))
-        if self.kinematics not in ("bicycle", "diffdrive"):
+        if self.kinematics not in known_models():
             raise SceneFormatError(
-                f"must be 'bicycle' or 'diffdrive', got {self.kinematics!r}", field="vehicle.kinematics"
+                f"must be one of {', '.join(repr(m) for m in known_models())}, got {self.kinematics!r}",
+                field="vehicle.kinematics",
             )
         positive = ["length", "width", "wheelbase", "max_speed", "max_accel"]
-        positive += ["max_steer_rate", "min_turning_radius"] if self.kinematics == "bicycle" else ["max_yaw_rate"]
+        positive += ["max_yaw_rate", "max_yaw_accel"] if self.turns_in_place else ["max_steer_rate", "min_turning_radius"]
         for name in positive:
             if getattr(self, name) <= 0.0:
                 raise SceneFormatError(f"must be > 0, got {getattr(self, name)}", field=f"vehicle.{name}")
@@ -91,9 +92,14 @@ class VehicleParams:
         return self.length - self.rear_overhang - self.wheelbase
 
     @property
+    def turns_in_place(self) -> bool:
+        """The vehicle's kinematic model may rotate with zero speed (``min_turning_radius = 0``)."""
+        return get_model(self.kinematics).turns_in_place
+
+    @property
     def max_steer(self) -> float:
-        """Maximum steering angle of the bicycle model. [rad]"""
-        if self.kinematics == "diffdrive":
+        """Maximum steering angle of the bicycle model. [rad] (0 for models that turn in place)"""
+        if self.turns_in_place:
             return 0.0
         return math.atan(self.wheelbase / self.min_turning_radius)
 
@@ -117,7 +123,12 @@ class VehicleParams:
         return math.hypot(max(self.rear_overhang, self.length - self.rear_overhang), self.half_width)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """All fields; ``max_yaw_accel`` only for models that turn in place (the car's JSON, and
+        so its certificates' geometry hashes, stay as they were before the field existed)."""
+        d = asdict(self)
+        if not self.turns_in_place:
+            d.pop("max_yaw_accel")
+        return d
 
     @classmethod
     def from_mapping(cls, data: dict, *, source: str | None = None) -> "VehicleParams":
@@ -152,10 +163,11 @@ class VehicleParams:
                 f"unknown field(s) {unknown}; allowed: {sorted(known | {'max_steer'})}", source=source, field="vehicle"
             )
         required = ["length", "width", "wheelbase", "rear_overhang"]
-        if data.get("kinematics", "bicycle") == "bicycle":
-            required.append("min_turning_radius")
-        else:
+        kinematics = data.get("kinematics", "bicycle")
+        if kinematics in known_models() and get_model(kinematics).turns_in_place:
             data.setdefault("min_turning_radius", 0.0)
+        else:
+            required.append("min_turning_radius")
         missing = [name for name in required if name not in data]
         if missing:
             raise SceneFormatError(f"missing field(s) {missing}", source=source, field="vehicle")
@@ -202,6 +214,7 @@ DIFFDRIVE = VehicleParams(
     max_accel=0.8,  # [m/s^2]
     max_steer_rate=0.7,  # [rad/s] unused by diffdrive kinematics
     max_yaw_rate=1.5,  # [rad/s]
+    max_yaw_accel=2.0,  # [rad/s^2]
 )
 
 PRESETS: dict[str, VehicleParams] = {v.name: v for v in (SEDAN, TPCAP, DIFFDRIVE)}

@@ -33,7 +33,7 @@ from parkmind.search.options import HybridAStarOptions, HybridAStarResult
 from parkmind.search.pieces import Piece, merge_pieces, rs_pieces, sample_pieces
 from parkmind.search.reeds_shepp import reeds_shepp_path
 from parkmind.search.timing import Limits, gear_groups, time_parametrize
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.trajectory import Trajectory
 
 
 class SearchSweep(Protocol):
@@ -100,9 +100,9 @@ def sweep_violations(checker: SegmentChecker, traj: Trajectory, safety: float, s
 
 def _join(a: Trajectory, b: Trajectory) -> Trajectory:
     """``a`` then ``b`` (which starts where ``a`` ends, at rest); the shared knot takes b's controls."""
-    cols = {name: np.concatenate([getattr(a, name)[:-1], getattr(b, name)]) for name in STATE_FIELDS}
+    cols = {name: np.concatenate([getattr(a, name)[:-1], getattr(b, name)]) for name in a.fields}
     cols["t"] = np.concatenate([a.t[:-1], b.t + a.t[-1]])
-    return Trajectory(**cols, segment=np.concatenate([a.segment[:-1], b.segment]))
+    return Trajectory(**cols, segment=np.concatenate([a.segment[:-1], b.segment]), kinematics=a.kinematics)
 
 
 def _arc_at_knots(traj: Trajectory) -> np.ndarray:

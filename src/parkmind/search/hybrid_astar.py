@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from parkmind.kinematics import model_for
 from parkmind.scene.scene import Scene
 from parkmind.search.assemble import build_result, exact_clearance
 from parkmind.search.collision import SegmentChecker, motions_ok
@@ -35,6 +36,7 @@ from parkmind.search.options import HybridAStarOptions, HybridAStarResult
 from parkmind.search.pieces import Piece, advance, compose, make_piece, rs_pieces, sample_pieces
 from parkmind.search.reeds_shepp import OmplReedsShepp, reeds_shepp_paths
 
+SUPPORTED_KINEMATICS = ("bicycle",)  # the motion primitives are bicycle arcs
 CAP_MARGIN = 0.05  # [m] clearance clip above the largest slack the sweep rule can need
 SHOT_STRIDE = 8  # [-] analytic expansions are first screened on every 8th collision sample
 # A collision-free Reeds-Shepp path is an obstacle-avoiding path of the reference point, so its
@@ -223,10 +225,10 @@ def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOpt
     """Plan from ``scene.start`` to ``scene.goal`` with Hybrid A*; never raises on search failure
     (see :class:`HybridAStarResult` for the statuses)."""
     t0 = time.perf_counter()
-    if scene.vehicle.kinematics != "bicycle":
+    if model_for(scene.vehicle).name not in SUPPORTED_KINEMATICS:
         return HybridAStarResult(False, "unsupported_vehicle",
-                                 f"Hybrid A* plans for car-like (bicycle) vehicles; {scene.vehicle.name!r} is "
-                                 f"{scene.vehicle.kinematics}", time=time.perf_counter() - t0)
+                                 f"Hybrid A* plans for kinematics {', '.join(SUPPORTED_KINEMATICS)}; vehicle "
+                                 f"{scene.vehicle.name!r} is {scene.vehicle.kinematics!r}", time=time.perf_counter() - t0)
     start_clear, why = exact_clearance(scene, scene.start)
     if start_clear <= 0.0:
         return HybridAStarResult(False, "start_in_collision", f"start pose is not collision-free: {why}",

@@ -8,10 +8,14 @@ Definitions (exact; see ``docs/validation.md``):
   ``gear_shifts`` = number of sign changes in the sequence of non-zero knot directions;
 * gear-consistent portions: the trajectory is cut at each gear shift, at the last knot before
   the first knot of the new direction (the cusp), which starts the next portion;
-* curvature: ``kappa = tan(delta) / L`` at the knots (the curvature the bicycle steers;
-  ``source="steering"``, default for ``kinematics == "bicycle"``). For a differential-drive robot
-  (``source="heading"``) ``kappa_k = wrap(dtheta_k) / ds_k`` per moving interval, placed at the
-  interval midpoint; in-place rotations (``ds_k <= S_EPS``) carry no arc length and are skipped;
+* curvature: the kinematic model's (``KinematicModel.curvature_source``). The car
+  (``source="steering"``): ``kappa = tan(delta) / L`` at the knots, the curvature the bicycle
+  steers. The differential-drive robot (``source="heading"``): ``kappa_k = wrap(dtheta_k) / ds_k``
+  per *translating* interval (mean ``|v|`` of its two knots above ``V_MOVING`` and
+  ``ds_k > S_EPS``), placed at the interval midpoint; rotations in place have no curvature and are
+  skipped (their residual numerical drift, ``ds_k`` of micrometres, would otherwise dominate);
+* ``in_place_rotation_deg``: for models that turn in place, the heading change on the intervals
+  that do not translate, summed as ``|wrap(dtheta_k)|`` [deg]; 0 for the car;
 * ``mean_abs_curvature`` = ``integral |kappa| ds / integral ds``: trapezoid rule over the knots
   (steering) or the piecewise-constant interval curvatures (heading); 0 if the path has no length;
 * ``max_abs_dcurvature_ds``: in each portion, ``kappa(s)`` (linear between samples; of several
@@ -32,6 +36,7 @@ from typing import Literal
 
 import numpy as np
 
+from parkmind.kinematics import model_for
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import Trajectory
@@ -50,6 +55,7 @@ class Metrics:
     terminal_heading_error_deg: float  # [deg]
     path_length: float  # [m]
     duration: float  # [s]
+    in_place_rotation_deg: float = 0.0  # [deg] heading change while not translating (robots)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -100,7 +106,7 @@ def compute_metrics(
     """The §IV planning-quality metrics of one trajectory (definitions in the module docstring)."""
     tr = trajectory
     if source == "auto":
-        source = "steering" if scene.vehicle.kinematics == "bicycle" else "heading"
+        source = model_for(scene.vehicle).curvature_source
     if source not in ("steering", "heading"):
         raise ValueError(f"source must be 'auto', 'steering' or 'heading', got {source!r}")
     n = len(tr)
@@ -110,11 +116,12 @@ def compute_metrics(
     s = np.concatenate([[0.0], np.cumsum(seg_ds)])
     length = float(s[-1])
 
+    translating = (seg_ds > S_EPS) & (0.5 * (np.abs(tr.v[:-1]) + np.abs(tr.v[1:])) > v_moving)
     if source == "steering":
-        kappa = np.tan(tr.delta) / scene.vehicle.wheelbase
+        kappa = model_for(scene.vehicle).curvature(tr, scene.vehicle)  # the car: tan(delta) / L
         abs_int = float(np.sum(0.5 * (np.abs(kappa[:-1]) + np.abs(kappa[1:])) * seg_ds))
     else:
-        moving = seg_ds > S_EPS
+        moving = translating
         kap_int = np.zeros(n - 1)
         kap_int[moving] = wrap_angle(np.diff(tr.theta))[moving] / seg_ds[moving]
         abs_int = float(np.sum(np.abs(kap_int) * seg_ds))
@@ -125,11 +132,14 @@ def compute_metrics(
         if source == "steering":
             ps, pk = s[a : b + 1], kappa[a : b + 1]
         else:
-            idx = np.arange(a, b)[seg_ds[a:b] > S_EPS]
+            idx = np.arange(a, b)[translating[a:b]]
             ps, pk = 0.5 * (s[idx] + s[idx + 1]), kap_int[idx]
         if len(ps) >= 2:
             peak = max(peak, _max_dkappa_ds(ps, pk, ds_grid))
 
+    rotation = 0.0
+    if n > 1 and model_for(scene.vehicle).turns_in_place:
+        rotation = float(np.degrees(np.sum(np.abs(wrap_angle(np.diff(tr.theta)))[~translating])))
     goal = scene.goal
     return Metrics(
         gear_shifts=gear_shift_count(tr.v, v_moving),
@@ -139,4 +149,5 @@ def compute_metrics(
         terminal_heading_error_deg=float(math.degrees(abs(wrap_angle(tr.theta[-1] - goal.theta)))),
         path_length=length,
         duration=tr.duration,
+        in_place_rotation_deg=rotation,
     )

@@ -9,7 +9,8 @@ otherwise the dynamics check reports the mismatch and the sweep still covers bot
 
 Sampling. Every point of the footprint is within the circumradius R of the reference point, so
 its speed is at most ``|v| + R |theta'|`` (+ the blend rates). With ``V`` the largest ``|v|`` on the
-interval, ``Omega`` the largest ``|theta'|`` (``V max|tan delta| / L``), the travel of any footprint
+interval, ``Omega`` the largest ``|theta'|`` (the model's ``yaw_rate_bound``; the car:
+``V max|tan delta| / L``), the travel of any footprint
 point over the interval is at most ``B = (V + R Omega) dt + |m_xy| + R |m_theta|`` and the heading
 change at most ``H = Omega dt + |m_theta|``. The interval is cut into
 ``n = max(ceil(B / spacing), ceil(H / heading_step), ceil(dt / max_step))`` equal time steps, so
@@ -39,20 +40,20 @@ import shapely
 from shapely.geometry import box
 
 from parkmind.geometry.footprint import footprint_corners
+from parkmind.kinematics import model_for
 from parkmind.scene.scene import Scene
 from parkmind.validation.kinematics import rk4_lockstep
 
 REFINE = 8  # [-] time subdivision factor per refinement level
 MAX_SAMPLES_PER_INTERVAL = 20_000  # [-] cap for absurd intervals (|delta| near pi/2 etc.)
-STEER_CAP = math.pi / 2 - 1e-3  # [rad] |delta| used to bound the yaw rate when steering is absurd
 BOUNDARY = -1  # target id of the workspace boundary
 
 
 @dataclass(frozen=True)
 class Motion:
-    """Per knot interval ``m``: start knot ``knot[m]``, its state ``z0 (M, 5)``, controls
-    ``u (M, 2)``, duration ``dt (M,)`` [s], diffdrive yaw rate ``yaw (M,)`` or None, and the end
-    mismatch ``mismatch (M, 3)`` of the pose blend."""
+    """Per knot interval ``m``: start knot ``knot[m]``, its state ``z0 (M, nx)``, controls
+    ``u (M, nu)``, duration ``dt (M,)`` [s], ``yaw`` (unused, None: the model's state carries the
+    yaw rate), and the end mismatch ``mismatch (M, 3)`` of the pose blend."""
 
     knot: np.ndarray
     z0: np.ndarray
@@ -81,11 +82,7 @@ def sample_counts(motion: Motion, scene: Scene, spacing: float, heading_step: fl
     veh = scene.vehicle
     z0, u, dt = motion.z0, motion.u, motion.dt
     speed = np.maximum(np.abs(z0[:, 3]), np.abs(z0[:, 3] + u[:, 0] * dt))
-    if motion.yaw is None:
-        steer = np.maximum(np.abs(z0[:, 4]), np.abs(z0[:, 4] + u[:, 1] * dt))
-        omega = speed * np.tan(np.minimum(steer, STEER_CAP)) / veh.wheelbase
-    else:
-        omega = np.abs(motion.yaw)
+    omega = model_for(veh).yaw_rate_bound(z0, u, dt, veh)
     r = veh.circumradius
     m_xy = np.hypot(motion.mismatch[:, 0], motion.mismatch[:, 1])
     m_th = np.abs(motion.mismatch[:, 2])
@@ -130,12 +127,12 @@ class _Targets:
         return np.concatenate(s), np.concatenate(g)
 
 
-def _sample(motion: Motion, wheelbase: float, rows, z_start, tau_a, tau_len, n):
+def _sample(motion: Motion, vehicle, rows, z_start, tau_a, tau_len, n):
     """Samples of sub-intervals ``[tau_a, tau_a + tau_len]`` of intervals ``rows`` in ``n`` steps.
     Returns (batch index, step, tau, ode state, pose), ordered by batch then step."""
     h = tau_len * motion.dt[rows] / n
-    yaw = None if motion.yaw is None else motion.yaw[rows]
-    _, (b, step, z) = rk4_lockstep(z_start, motion.u[rows], h, n, wheelbase, yaw_rate=yaw, record=True)
+    model = model_for(vehicle)
+    _, (b, step, z) = rk4_lockstep(z_start, motion.u[rows], h, n, model, model.parameters(vehicle), record=True)
     tau = tau_a[b] + step / n[b] * tau_len[b]
     pose = z[:, :3] + tau[:, None] * motion.mismatch[rows[b]]
     return b, step, tau, z, pose
@@ -165,7 +162,7 @@ def sweep(
     n_samples = 0
     while True:
         rows, z_start, tau_a, tau_len, nb = batch
-        b, step, tau, z, pose = _sample(motion, veh.wheelbase, rows, z_start, tau_a, tau_len, nb)
+        b, step, tau, z, pose = _sample(motion, veh, rows, z_start, tau_a, tau_len, nb)
         n_samples += len(b)
         corners = footprint_corners(veh, pose)
         if targets is None:

@@ -33,14 +33,15 @@ from parkmind.geometry.footprint import footprint_corners
 from parkmind.plan.types import GroundedSegment
 from parkmind.scene.pose import Pose, wrap_angle
 from parkmind.scene.scene import Scene
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.kinematics import model_for
+from parkmind.trajectory import Trajectory
 from parkmind.validation.kinematics import rk4_lockstep
 from parkmind.validation.sweep import BOUNDARY, Motion, sweep
 
 ErrorKind = Literal[
     "collision", "boundary", "goal_position", "goal_heading", "continuity", "terminal_region",
-    "speed_limit", "accel_limit", "steer_limit", "steer_rate_limit", "yaw_rate_limit", "mode",
-    "dynamics", "nonfinite",
+    "speed_limit", "accel_limit", "steer_limit", "steer_rate_limit", "yaw_rate_limit", "yaw_accel_limit", "mode",
+    "dynamics", "nonfinite", "kinematics",
 ]
 DEPTH_SAMPLES = 24  # [-] colliding samples per (segment, target) at which the exact depth is evaluated
 
@@ -170,7 +171,7 @@ def _limit(ctx: _Ctx, kind: str, values: np.ndarray, knots: np.ndarray, limit: f
 
 # -- the checks ------------------------------------------------------------------------------------
 def _check_finite(ctx: _Ctx) -> bool:
-    for name in STATE_FIELDS:
+    for name in ctx.traj.fields:
         bad = np.flatnonzero(~np.isfinite(getattr(ctx.traj, name)))
         if len(bad):
             k = int(bad[0])
@@ -256,15 +257,12 @@ def _check_terminal(ctx: _Ctx, grounded: Sequence[GroundedSegment], ends) -> Non
 def _check_limits_and_mode(ctx: _Ctx, grounded: Sequence[GroundedSegment], live: np.ndarray) -> None:
     tr, veh, o = ctx.traj, ctx.scene.vehicle, ctx.opts
     allk = np.arange(len(tr))
-    _limit(ctx, "speed_limit", tr.v, allk, veh.max_speed, "v", "m/s")
-    _limit(ctx, "accel_limit", tr.a[live], live, veh.max_accel, "a", "m/s^2")
-    if veh.kinematics == "bicycle":
-        _limit(ctx, "steer_limit", tr.delta, allk, veh.max_steer, "delta", "rad")
-        _limit(ctx, "steer_rate_limit", tr.steer_rate[live], live, veh.max_steer_rate, "steer_rate", "rad/s")
-    else:
-        dt = tr.t[live + 1] - tr.t[live]
-        yaw = wrap_angle(tr.theta[live + 1] - tr.theta[live]) / dt
-        _limit(ctx, "yaw_rate_limit", yaw, live, veh.max_yaw_rate, "yaw rate", "rad/s")
+    for lim in model_for(veh).limits(veh):  # the car: v, a, delta, steer_rate; the robot: v, a, omega, yaw_accel
+        values = getattr(tr, lim.column)
+        if lim.control:
+            _limit(ctx, lim.kind, values[live], live, lim.bound, lim.label or lim.column, lim.unit)
+        else:
+            _limit(ctx, lim.kind, values, allk, lim.bound, lim.label or lim.column, lim.unit)
     # mode: on every interval of segment i, both end speeds have the segment's sign (v is linear)
     for i, seg in enumerate(grounded):
         ks = live[tr.segment[live] == i]
@@ -280,18 +278,18 @@ def _check_limits_and_mode(ctx: _Ctx, grounded: Sequence[GroundedSegment], live:
 
 
 def _motion(ctx: _Ctx, live: np.ndarray) -> tuple[Motion, np.ndarray]:
-    """Re-integrate every live interval; returns the sweep motion and the end states (M, 5)."""
+    """Re-integrate every live interval; returns the sweep motion and the end states (M, nx)."""
     tr, veh, o = ctx.traj, ctx.scene.vehicle, ctx.opts
-    z0 = np.column_stack([tr.x, tr.y, tr.theta, tr.v, tr.delta])[live]
-    u = np.column_stack([tr.a, tr.steer_rate])[live]
+    model = model_for(veh)
+    z0 = tr.states[live]
+    u = tr.controls[live]
     dt = tr.t[live + 1] - tr.t[live]
-    yaw = None if veh.kinematics == "bicycle" else wrap_angle(tr.theta[live + 1] - tr.theta[live]) / dt
     n = np.maximum(1, np.ceil(dt / o.integration_step)).astype(int)
-    end = rk4_lockstep(z0, u, dt / n, n, veh.wheelbase, yaw_rate=yaw)
+    end = rk4_lockstep(z0, u, dt / n, n, model, model.parameters(veh))
     nxt = np.column_stack([tr.x, tr.y, tr.theta])[live + 1]
     mismatch = nxt - end[:, :3]
     mismatch[:, 2] = wrap_angle(mismatch[:, 2])
-    return Motion(live, z0, u, dt, yaw, mismatch), end
+    return Motion(live, z0, u, dt, None, mismatch), end
 
 
 def _check_dynamics(ctx: _Ctx, motion: Motion, end: np.ndarray) -> None:
@@ -302,8 +300,10 @@ def _check_dynamics(ctx: _Ctx, motion: Motion, end: np.ndarray) -> None:
         "heading": (np.abs(motion.mismatch[:, 2]), o.dynamics_heading_tol, "rad"),
         "speed": (np.abs(tr.v[k1] - end[:, 3]), o.dynamics_speed_tol, "m/s"),
     }
-    if ctx.scene.vehicle.kinematics == "bicycle":
-        errs["steering"] = (np.abs(tr.delta[k1] - end[:, 4]), o.dynamics_steer_tol, "rad")
+    model = model_for(ctx.scene.vehicle)
+    for i, name in enumerate(model.extra_state_names, start=4):  # the car: steering (delta)
+        label = "steering" if name == "delta" else name
+        errs[label] = (np.abs(getattr(tr, name)[k1] - end[:, i]), o.dynamics_steer_tol, model.state_units[i])
     ratio = np.max([e / max(tol, 1e-300) for e, tol, _ in errs.values()], axis=0)
     seg = tr.segment[motion.knot]
     for i in np.unique(seg[ratio > 1.0]):
@@ -373,11 +373,17 @@ def validate(
 
     Checks: finiteness; segment labels; start pose and continuity at segment boundaries;
     endpoint of every intermediate segment in its T_i and final pose at the goal (task
-    tolerance); |v|, |a|, |delta|, |steer_rate| (|yaw rate| for diffdrive) within the vehicle limits;
+    tolerance); the kinematic model's limits (the car: |v|, |a|, |delta|, |steer_rate|; the robot: |v|, |a|,
+    |omega|, |yaw_accel|);
     sign of v per segment mode; dynamics consistency of every knot interval; collision-free sweep
     against every obstacle and the workspace boundary (first contact per (segment, target)).
     """
     ctx = _Ctx(scene, trajectory, options)
+    if trajectory.kinematics != scene.vehicle.kinematics:
+        ctx.add("kinematics", None, None, None, 0.0,
+                f"the trajectory is for kinematics {trajectory.kinematics!r}, the scene's vehicle "
+                f"{scene.vehicle.name!r} has {scene.vehicle.kinematics!r}; plan with the scene's vehicle")
+        return ValidationReport(False, ctx.errors)
     if not _check_finite(ctx):
         return ValidationReport(False, ctx.errors)
     if not _check_structure(ctx, len(grounded_segments)):

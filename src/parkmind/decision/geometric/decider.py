@@ -34,6 +34,7 @@ from parkmind.decision.geometric.pocket import PocketSearch
 from parkmind.decision.geometric.candidates import CandidateBuilder, deduplicate
 from parkmind.decision.geometric.explain import diagnosis, segment_rationales
 from parkmind.decision.geometric.heuristic import GoalDistance
+from parkmind.decision.geometric.inplace import InPlacePlanner
 from parkmind.decision.geometric.knowledge import read_rules
 from parkmind.decision.geometric.options import GeometricOptions
 from parkmind.decision.geometric.graph import (GOAL, START, CandidatePlan, Constraints, EdgeCache, Graph, Penalties,
@@ -226,6 +227,8 @@ class GeometricDecider(Decider):
     # -- decision step ------------------------------------------------------------------------
     def propose(self, scene: Scene, context: DecisionContext) -> Proposal:
         t0 = time.perf_counter()
+        if scene.vehicle.turns_in_place:
+            return self._propose_inplace(scene, context, t0)
         try:
             rules = read_rules(tuple(context.knowledge), self.options)
             m = self.model(scene, rules.options)  # bounded by the planning deadline only
@@ -270,6 +273,25 @@ class GeometricDecider(Decider):
                         for s in maneuver.segments)
         return Proposal(plan=maneuver, raw=f"geometric plan {_signature(plan)}: {raw}", notes=tuple(notes))
 
+    def _propose_inplace(self, scene: Scene, context: DecisionContext, t0: float) -> Proposal:
+        """Vehicles that turn in place: straight moves between turning spots (:mod:`.inplace`);
+        each later attempt keeps a wider margin."""
+        planner = InPlacePlanner(scene)
+        margin = planner.options.margin + planner.options.margin_step * context.attempt
+        try:
+            plan, notes = planner.plan(margin)
+        except ParkmindError as exc:
+            return Proposal(plan=None, error=f"geometric decider could not plan: {exc}")
+        notes = [*notes, f"proposal time {time.perf_counter() - t0:.2f} s"]
+        if plan is None:
+            return Proposal(plan=None, error="geometric decider found no plan for the robot: no sequence of straight "
+                            f"moves and in-place rotations keeps the {margin:.2f} m margin", notes=tuple(notes))
+        raw = "; ".join(f"{s.mode} -> ({s.anchor.x:.2f}, {s.anchor.y:.2f}, {math.degrees(s.anchor.theta):.0f} deg)"
+                        for s in plan.segments)
+        gears = _letters(1 if s.mode == "forward" else -1 for s in plan.segments)
+        return Proposal(plan=plan, raw=f"geometric plan {len(plan.segments)} segment(s) {'-'.join(gears)}: {raw}",
+                        notes=tuple(notes))
+
     def _maneuver(self, scene: Scene, graph: Graph, plan: CandidatePlan, connector: Connector) -> ManeuverPlan:
         clear, prev = [], graph.poses[START]
         for st in plan.steps:
@@ -288,6 +310,9 @@ class GeometricDecider(Decider):
         from parkmind.decision.evidence import describe_evidence
 
         base = describe_evidence(evidence)
+        if scene.vehicle.turns_in_place:
+            return Feedback(text=f"{base}\nnext attempt: the straight moves keep a wider margin from walls and obstacles",
+                            evidence=evidence)
         try:
             m = self.model(scene, read_rules(tuple(context.knowledge), self.options).options)
             probe = DecisionContext(attempt=context.attempt, max_attempts=context.max_attempts,

@@ -26,6 +26,7 @@ from parkmind.scene.builtin.dead_end import make_dead_end
 from parkmind.scene.builtin.garage import make_garage
 from parkmind.scene.builtin.l_corridor import make_l_corridor
 from parkmind.scene.builtin.parallel import make_parallel
+from parkmind.scene.builtin.robot import make_robot_dock, make_robot_doorway, make_robot_partition, make_robot_shelves
 from parkmind.scene.builtin.training import PREFIX, training_instances, training_names
 from parkmind.scene.scene import Scene
 
@@ -38,6 +39,13 @@ FAMILIES: dict[str, Callable[..., Scene]] = {
     "aisle-exit": make_aisle_exit,
     "l-corridor": make_l_corridor,
     "clutter": make_clutter,
+}
+# the robot families (differential drive, scene.builtin.robot); their scenes are ROBOT_INSTANCES
+ROBOT_FAMILIES: dict[str, Callable[..., Scene]] = {
+    "robot-partition": make_robot_partition,
+    "robot-doorway": make_robot_doorway,
+    "robot-shelves": make_robot_shelves,
+    "robot-dock": make_robot_dock,
 }
 
 _DEG = math.pi / 180.0
@@ -105,9 +113,26 @@ INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
 }
 
 
+# the robot suite (``diffdrive``, paper §IV-C): its own names, not part of ``builtin_names()`` (the
+# car's Table I); ``builtin:robot`` in a bench suite, ``robot-partition`` is the paper's task
+ROBOT_INSTANCES: dict[str, tuple[str, Mapping[str, float]]] = {
+    "robot-partition": ("robot-partition", {}),
+    "robot-doorway-01": ("robot-doorway", {}),
+    "robot-shelves-01": ("robot-shelves", {}),
+    "robot-shelves-02": ("robot-shelves", {"aisle_width": 0.85, "cross_width": 1.3, "aisle_length": 6.0}),
+    "robot-dock-01": ("robot-dock", {}),
+    "robot-dock-02": ("robot-dock", {"niche_gap": 0.10, "niche_depth": 0.8}),
+}
+
+
 def builtin_names() -> list[str]:
-    """Names of the built-in scenes, sorted (``bay-reverse-01``, ..., ``parallel-05``)."""
+    """Names of the built-in car scenes, sorted (``aisle-exit-01``, ..., ``parallel-05``)."""
     return sorted(INSTANCES)
+
+
+def robot_names() -> list[str]:
+    """Names of the built-in robot scenes (``diffdrive``), sorted."""
+    return sorted(ROBOT_INSTANCES)
 
 
 def family_of(name: str) -> str:
@@ -119,6 +144,8 @@ def family_of(name: str) -> str:
 def _instance(name: str) -> tuple[str, Mapping[str, float]]:
     if name in INSTANCES:
         return INSTANCES[name]
+    if name in ROBOT_INSTANCES:
+        return ROBOT_INSTANCES[name]
     if name.startswith(PREFIX):
         training = training_instances()
         if name in training:
@@ -126,7 +153,7 @@ def _instance(name: str) -> tuple[str, Mapping[str, float]]:
         known = training_names()
         shown = known if len(known) <= 12 else known[:12] + [f"... ({len(known)} in all; `parkmind scenes list --suite train`)"]
         raise UnknownPresetError("training scene", name, shown)
-    raise UnknownPresetError("built-in scene", name, builtin_names())
+    raise UnknownPresetError("built-in scene", name, builtin_names() + robot_names())
 
 
 @lru_cache(maxsize=None)
@@ -134,7 +161,7 @@ def builtin_scene(name: str) -> Scene:
     """The built-in scene ``name`` (cached; scenes are immutable); ``train-*`` names are the
     training suite of :mod:`.training`."""
     family, params = _instance(name)
-    return FAMILIES[family](**dict(params), name=name)
+    return {**FAMILIES, **ROBOT_FAMILIES}[family](**dict(params), name=name)
 
 
 def builtin_suite() -> list[Scene]:
@@ -142,4 +169,5 @@ def builtin_suite() -> list[Scene]:
     return [builtin_scene(name) for name in builtin_names()]
 
 
-__all__ = ["FAMILIES", "INSTANCES", "builtin_names", "builtin_scene", "builtin_suite", "family_of"]
+__all__ = ["FAMILIES", "INSTANCES", "ROBOT_FAMILIES", "ROBOT_INSTANCES", "builtin_names", "builtin_scene",
+           "builtin_suite", "family_of", "robot_names"]
