@@ -51,6 +51,7 @@ class SceneEntry:
     family: str
     hash: str
     source: str
+    kinematics: str = "bicycle"  # the scene vehicle's kinematic model (planners refuse models they do not support)
 
 
 def scene_hash(scene: Scene) -> str:
@@ -137,7 +138,8 @@ def resolve_suite(suite: str) -> list[SceneEntry]:
                                   "rename one of the files or drop one suite item")
             seen[sid] = spec
             scene = load_scene(spec)
-            entries.append(SceneEntry(sid, spec, scene.name, scene.family, scene_hash(scene), item))
+            entries.append(SceneEntry(sid, spec, scene.name, scene.family, scene_hash(scene), item,
+                                      scene.vehicle.kinematics))
     if not entries:
         raise ConfigError(f"the suite {suite!r} has no scenes; give {SUITE_HELP}")
     return entries

@@ -52,7 +52,7 @@ from parkmind.bench.tasks import (
     check_ablations,
 )
 from parkmind.decision.registry import check_decider, decider_factory, decider_flag
-from parkmind.errors import ConfigError
+from parkmind.errors import ConfigError, UnsupportedPlatformError
 from parkmind.knowledge.base import EMPTY
 
 MANIFEST_FORMAT = "parkmind-bench/1"
@@ -157,6 +157,25 @@ class BenchSummary:
     outputs: Outputs | None
     wall_time: float
     executor: dict
+    refused: dict = field(default_factory=dict)  # planner -> scene ids it does not support (no runs)
+
+
+def _supports(planner: str, kinematics: str) -> bool:
+    """Whether the built-in planner ``planner`` plans for ``kinematics`` (plugins: assumed yes)."""
+    from parkmind.planning import PLANNERS
+    from parkmind.planning.registry import planner_platforms
+
+    return planner not in PLANNERS or kinematics in planner_platforms(planner)
+
+
+def unsupported_runs(config: BenchConfig, entries: list[SceneEntry]) -> dict[str, list[str]]:
+    """Planner -> the scene ids it refuses (its ``platforms`` do not include the scene's kinematics)."""
+    out: dict[str, list[str]] = {}
+    for p in dict.fromkeys(config.planners):
+        refused = [e.id for e in entries if not _supports(p, e.kinematics)]
+        if refused:
+            out[p] = refused
+    return out
 
 
 def build_tasks(config: BenchConfig, entries: list[SceneEntry], *, kb_version: str, kb_path: str | None,
@@ -168,6 +187,8 @@ def build_tasks(config: BenchConfig, entries: list[SceneEntry], *, kb_version: s
     transcript_dir = None if out is None else str(Path(out).resolve() / TRANSCRIPTS_DIR)
     for e in entries:
         for p in planners:
+            if not _supports(p, e.kinematics):  # refused: see unsupported_runs
+                continue
             if p in DECIDER_PLANNERS:
                 n = 1 if config.decider.deterministic else config.runs
                 kw = dict(decider=config.decider, attempts=config.attempts, kb_version=kb_version, kb_path=kb_path,
@@ -276,6 +297,12 @@ def run_bench(
     out = Path(out)
     executor = executor or LocalExecutor()
     entries = resolve_suite(config.suite)
+    refused = unsupported_runs(config, entries)
+    if refused and all(len(ids) == len(entries) for ids in refused.values()) and len(refused) == len(set(config.planners)):
+        kinds = sorted({e.kinematics for e in entries})
+        raise UnsupportedPlatformError(
+            f"no planner of {', '.join(dict.fromkeys(config.planners))} supports the suite's vehicles "
+            f"(kinematics {', '.join(kinds)}); for the robot suite use --planners se-llm-ocp")
     kb_version, kb_path = _knowledge(config)
     if "no-knowledge" in config.ablations and kb_version == EMPTY.version:
         raise ConfigError(f"{NO_KNOWLEDGE_NEEDS_KB} ({config.kb} has no entries)")
@@ -298,7 +325,7 @@ def run_bench(
                 if progress is not None:
                     progress(tally, record)
         outputs = build_outputs(out, figures=figures) if report else None
-    return BenchSummary(out, tally, outputs, time.perf_counter() - t0, executor.describe())
+    return BenchSummary(out, tally, outputs, time.perf_counter() - t0, executor.describe(), refused)
 
 
 LOCK_FILE = ".bench.lock"

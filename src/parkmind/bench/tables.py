@@ -103,6 +103,7 @@ class MethodStats:
     cpu_time_median: float | None
     peak_rss_mb_median: float | None
     peak_rss_mb_max: float | None
+    in_place_rotation_deg: float | None = None  # robots: heading change while not translating (mean over validated runs)
 
 
 def method_label(method: str) -> str:
@@ -189,6 +190,7 @@ def method_stats(method: str, records: list[dict], group: str = "all") -> Method
         cpu_time_median=_median(c.get("cpu_time") for c in cost),
         peak_rss_mb_median=_median(c.get("peak_rss_mb") for c in cost),
         peak_rss_mb_max=max((c["peak_rss_mb"] for c in cost if c.get("peak_rss_mb") is not None), default=None),
+        in_place_rotation_deg=metric("in_place_rotation_deg"),
     )
 
 
@@ -305,6 +307,7 @@ def cost_rows(stats: list[MethodStats]) -> list[list[str]]:
              fmt(s.peak_rss_mb_median, 0), fmt(s.peak_rss_mb_max, 0)] for s in stats]
 
 
+ROTATION_HEADER = ("Method", "Runs", "Succ. (%)", "mean |κ| translating (1/m)", "in-place rotation (deg)")
 COST_HEADER = ("Method", "Runs", "Wall median (s)", "Wall p95 (s)", "CPU median (s)", "Peak RSS median (MB)",
                "Peak RSS max (MB)")
 
@@ -337,6 +340,14 @@ def table1_markdown(records: list[dict], *, title: str = "Table I", context: str
     ]
     for fam, fstats in family_tables(records).items():
         out += [f"### {fam}", "", markdown_table(COLUMNS, [row_cells(s) for s in fstats]), ""]
+    if any(s.in_place_rotation_deg for s in stats):  # robot scenes (metrics: validation.metrics)
+        out += ["## Turning in place (robot scenes)", "",
+                markdown_table(ROTATION_HEADER, [[s.label, str(s.runs), pct_cell(s.planning_success_pct, s.validated, s.runs),
+                                                  fmt(s.mean_abs_curvature), fmt(s.in_place_rotation_deg, 1)]
+                                                 for s in stats]), "",
+                "|κ| of a robot is measured over its translating samples only (curvature is undefined for a "
+                "rotation in place); the rotation column is the total heading change while not translating, "
+                "averaged over validated runs.", ""]
     out += ["## Planning statuses", ""]
     out += [f"* {method_label(m)}: " + ", ".join(f"{k} {v}" for k, v in c.items()) for m, c in status_counts(records).items()]
     out += ["", "## Cost per run (wall time, CPU time, peak resident memory of the run's process)", "",

@@ -138,6 +138,9 @@ def bench_command(
         typer.echo(f"interrupted: {done} finished run(s) of this invocation are in {out / 'records.jsonl'}; "
                    "rerun the same command with --resume to finish", err=True)
         raise typer.Exit(EXIT_INTERRUPTED)
+    for planner, ids in summary.refused.items():
+        typer.echo(f"{planner}: does not support the vehicle of {len(ids)} scene(s) ({', '.join(ids[:4])}"
+                   f"{', ...' if len(ids) > 4 else ''}); not run")
     t = summary.tally
     typer.echo(f"{t.done} runs ({t.skipped} resumed): {t.validated} validated, {t.failed} failed, {t.crashed} crashed"
                + (f", {t.cl_success} closed-loop successes" if simulate else "")

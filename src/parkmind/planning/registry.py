@@ -32,6 +32,14 @@ PLANNERS: tuple[str, ...] = tuple(_CLASSES)
 DEFAULT_PLANNER = "se-llm-ocp"
 
 
+def planner_platforms(name: str) -> tuple[str, ...]:
+    """The kinematic models (``vehicle.kinematics``) planner ``name`` supports (``Planner.platforms``)."""
+    cls = _CLASSES.get(name)
+    if cls is None:
+        raise ConfigError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
+    return tuple(cls.platforms)
+
+
 def make_planner(name: str = DEFAULT_PLANNER, **kwargs) -> Planner:
     """Build the planner ``name`` (one of :data:`PLANNERS`) with its keyword arguments."""
     cls = _CLASSES.get(name)
