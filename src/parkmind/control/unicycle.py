@@ -54,7 +54,7 @@ class UnicycleParams:
     k_heading: float = 1.0  # [1/s] heading gain independent of the speed
     k_rotate: float = 2.0  # [1/s] rotation-in-place gain
     rotate_threshold: float = math.radians(20.0)  # [rad] heading error that stops the reference and rotates
-    cruise_speed: float = 0.5  # [m/s] speed cap
+    cruise_speed: float | None = None  # [m/s] speed cap; None: the vehicle's max_speed (a lower cap makes the robot lag and cut corners)
     accel_share: float = 0.9  # [-] share of the vehicle's acceleration limits the controller uses
     settle_position: float = 0.02  # [m] at a segment end the reference waits until the robot is this close along its heading
     settle_speed: float = 0.02  # [m/s] ... and this slow
@@ -104,7 +104,8 @@ def simulate_unicycle(
         time_limit = TIME_LIMIT_FACTOR * (t_end - t0) + TIME_LIMIT_MARGIN
     n_max = int(math.ceil(time_limit / dt - 1e-9))
     a_max, alpha_max = params.accel_share * veh.max_accel, params.accel_share * veh.max_yaw_accel
-    v_cap, w_cap = min(params.cruise_speed, veh.max_speed), veh.max_yaw_rate
+    v_cap = veh.max_speed if params.cruise_speed is None else min(params.cruise_speed, veh.max_speed)
+    w_cap = veh.max_yaw_rate
     mparams = model.parameters(veh)
 
     lon, lat, dth = dist.draw_initial_offset(rng)
