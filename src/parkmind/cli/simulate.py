@@ -140,7 +140,7 @@ def simulate_command(
         raise typer.Exit(EXIT_FAILED)
     if validated:  # the file's word is not enough: re-run the validator on its trajectory
         from parkmind.io import result_plan_and_trajectory
-        from parkmind.validation.recheck import recheck_result
+        from parkmind.planning.recheck import recheck_result
 
         plan = None if data.get("plan") is None else result_plan_and_trajectory(data, sc, source=str(result))[0]
         report = recheck_result(sc, plan, reference)

@@ -21,7 +21,7 @@ from parkmind.plan.schema import parse_plan
 from parkmind.plan.types import ManeuverPlan
 from parkmind.redact import redact_text
 from parkmind.scene.scene import Scene
-from parkmind.trajectory import STATE_FIELDS, Trajectory
+from parkmind.trajectory import Trajectory, trajectory_fields
 
 MAX_KNOTS = 200_000  # [-] knots of a result trajectory accepted (a 60 s plan has a few hundred)
 _NONE = object()
@@ -76,10 +76,16 @@ def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) ->
     traj = data.get("trajectory")
     if not isinstance(traj, dict):
         raise SceneFormatError("missing (the planner produced no trajectory)", source=source, field="trajectory")
-    missing = [k for k in STATE_FIELDS if k not in traj]
+    kinematics = traj.get("kinematics", "bicycle")
+    if kinematics != scene.vehicle.kinematics:
+        raise SceneFormatError(f"is for kinematics {kinematics!r} but the scene's vehicle {scene.vehicle.name!r} is "
+                               f"{scene.vehicle.kinematics!r}; use the scene the result was planned on",
+                               source=source, field="trajectory")
+    names = trajectory_fields(kinematics)
+    missing = [k for k in names if k not in traj]
     if missing:
         raise SceneFormatError(f"missing arrays {missing}", source=source, field="trajectory")
-    for k in STATE_FIELDS:
+    for k in names:
         values = traj[k]
         if not isinstance(values, list):
             raise SceneFormatError(f"{k!r} must be an array of numbers", source=source, field="trajectory")
@@ -92,8 +98,9 @@ def result_trajectory(data: dict, scene: Scene, *, source: str | None = None) ->
             raise SceneFormatError(f"{k!r} holds {bad!r}; every entry must be a number (or null)", source=source,
                                    field="trajectory")
     try:
-        arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in STATE_FIELDS}
+        arrays = {k: np.asarray([np.nan if v is None else v for v in traj[k]], dtype=float) for k in names}
         arrays["segment"] = traj.get("segment")
+        arrays["kinematics"] = kinematics
         return Trajectory.from_dict(arrays, origin=scene.origin)
     except (TypeError, ValueError) as exc:
         raise SceneFormatError(f"malformed arrays: {exc}", source=source, field="trajectory") from None
@@ -114,7 +121,7 @@ def reference_from_result(data: dict, scene: Scene, *, source: str | None = None
         reference = result_trajectory(data, scene, source=source)
     else:
         _, reference = result_plan_and_trajectory(data, scene, source=source)
-    bad = [name for name in STATE_FIELDS if not np.all(np.isfinite(getattr(reference, name)))]
+    bad = [name for name in reference.fields if not np.all(np.isfinite(getattr(reference, name)))]
     if bad:
         raise SceneFormatError(f"arrays {bad} contain null, NaN or infinite values", source=source, field="trajectory")
     if len(reference) < 2:
