@@ -44,7 +44,8 @@ THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 # imported once in the forkserver: every planner, decider, OCP and validation module a run may use,
 # so a run pays a fork rather than imports, and a sweep runs the code as it was when it started
 # (a module imported lazily in a worker would be read from the source tree as it is by then)
-PRELOAD = ["parkmind.bench.tasks", "parkmind.planning", "parkmind.control", "parkmind.io",
+# (parkmind.planning.registry: the package exports are lazy, the registry imports every planner)
+PRELOAD = ["parkmind.bench.tasks", "parkmind.planning", "parkmind.planning.registry", "parkmind.control", "parkmind.io",
            "parkmind.decision.online", "parkmind.decision.geometric", "parkmind.decision.llm",
            "parkmind.knowledge", "parkmind.validation"]
 MAX_BREAKS = 3  # a run caught in this many pool breakages is recorded as crashed even if not seen starting
