@@ -77,5 +77,5 @@ def test_plan_solves_validates_and_serialises_with_the_toy_model(model):
     car_scene = Scene.build(name="car", workspace=[[0, 0], [30, 0], [30, 14], [0, 14]], obstacles=[],
                             start=[5.0, 5.0, 0.0], goal=[14.0, 7.0, 0.0],
                             vehicle=VehicleParams(name="car", length=4.5, width=1.85, wheelbase=2.7,
-                                                  rear_overhang=3.6, min_turning_radius=5.0))
+                                                  rear_overhang=0.9, min_turning_radius=5.0))
     assert "dynamics" in validate(car_scene, car, res.grounded).kinds()

@@ -69,7 +69,7 @@ class VehicleParams:
             )
         if self.min_turning_radius < 0.0:
             raise SceneFormatError("must be >= 0", field="vehicle.min_turning_radius")
-        for name in ("length", "width", "wheelbase") + (("min_turning_radius",) if self.kinematics == "bicycle" else ()):
+        for name in ("length", "width", "wheelbase") + (() if self.turns_in_place else ("min_turning_radius",)):
             value = getattr(self, name)
             if not MIN_DIMENSION <= value <= MAX_DIMENSION:
                 raise SceneFormatError(f"must lie in [{MIN_DIMENSION}, {MAX_DIMENSION}] m, got {value!r}",
