@@ -62,7 +62,9 @@ def plan_command(
         for a in result.attempts:
             res = a.result
             what = res.message if res is not None else a.proposal.error
-            typer.echo(redact_text(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} - {what}"))
+            spent = sum(a.timing.values())  # decide + solve + feedback [s]
+            typer.echo(redact_text(f"attempt {a.index + 1}: {'validated' if a.success else 'failed'} in {spent:.1f} s "
+                                   f"- {what}"))
         typer.echo(f"{'OK' if result.success else 'FAILED'}: {sc.name} with decider {result.decider.get('name')} in "
                    f"{len(result.attempts)} attempt(s), {result.timing['total']:.2f} s")
     else:

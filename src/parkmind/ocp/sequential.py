@@ -104,8 +104,7 @@ class PlanResult:
     @property
     def message(self) -> str:
         if self.success:
-            return (f"validated: {len(self.segments)} segment(s) planned in {self.timing.get('total', 0.0):.1f} s "
-                    f"(trajectory duration {self.trajectory.duration:.1f} s)")
+            return f"validated: {len(self.segments)} segment(s), trajectory duration {self.trajectory.duration:.1f} s"
         if self.status == "budget_exhausted":
             return (f"time budget exhausted after {len(self.segments)} of {len(self.grounded)} segment(s); "
                     "give a larger --budget")
