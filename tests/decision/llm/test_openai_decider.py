@@ -118,8 +118,9 @@ MALFORMED = [
      "the last anchor must be the goal"),
     (json.dumps({"segments": [{"anchor": [40.0, 7.0, 0.0], "mode": "forward"}, GOAL]}), "schema_error",
      "segments[0].anchor: position (40.000, 7.000) lies outside the workspace W"),
-    ('{"segments": [{"anchor": [12.0, NaN, 0.0], "mode": "forward"}, ' + json.dumps(GOAL) + "]}", "schema_error",
-     "segments[0].anchor[1]: must be a finite number"),
+    # NaN is not JSON: the strict reader (parkmind.jsonio) rejects it before the schema sees it
+    ('{"segments": [{"anchor": [12.0, NaN, 0.0], "mode": "forward"}, ' + json.dumps(GOAL) + "]}", "malformed_json",
+     "NaN is not a JSON number"),
     ('{"segments": [{"anchor": [12.0, "7", 0.0], "mode": "forward"}, ' + json.dumps(GOAL) + "]}", "schema_error",
      "segments[0].anchor[1]: must be a number"),
     (json.dumps({"segments": []}), "schema_error", "must contain at least one segment"),
