@@ -26,6 +26,6 @@ def test_plan_and_simulate_robot_partition(tmp_path):
 
 
 def test_baseline_refuses_the_robot_with_exit_2(tmp_path):
-    res = runner.invoke(app, ["plan", "robot-dock-01", "--planner", "hybrid-astar", "--out", str(tmp_path / "x.json")])
+    res = runner.invoke(app, ["plan", "robot-dock-01", "--planner", "ha-ocp", "--out", str(tmp_path / "x.json")])
     assert res.exit_code == 2
     assert "does not support vehicle 'diffdrive'" in res.output and "Traceback" not in res.output

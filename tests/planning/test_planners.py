@@ -138,3 +138,10 @@ def test_holonomic_guess_matches_the_end_headings_and_places_one_cusp():
     assert poses[-1, :2] == pytest.approx([scene.goal.x, scene.goal.y])
     assert directions[0] == 1 and directions[-1] == -1 and np.count_nonzero(np.diff(directions)) == 1
     assert np.max(np.abs(np.diff(poses[:, 2]))) < 0.5  # continuous heading (the half turn is blended)
+
+
+def test_the_hybrid_astar_planner_accepts_the_robot():
+    planner = make_planner("hybrid-astar")
+    assert "diffdrive" in planner.platforms
+    res = planner.plan(builtin_scene("robot-dock-01"), budget=20.0)
+    assert res.success, res.message

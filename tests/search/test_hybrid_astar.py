@@ -89,9 +89,21 @@ def test_start_and_goal_in_collision():
     assert r.status == "goal_in_collision"
 
 
-def test_diffdrive_is_unsupported():
-    r = plan_hybrid_astar(open_scene(vehicle="diffdrive", start=(5, 10, 0), goal=(10, 10, 0)))
-    assert r.status == "unsupported_vehicle" and not r.success
+def test_a_model_that_neither_is_the_bicycle_nor_turns_in_place_is_unsupported(monkeypatch):
+    from parkmind.kinematics.bicycle import Bicycle
+
+    scene = open_scene(start=(5, 10, 0), goal=(10, 10, 0))
+    monkeypatch.setattr(Bicycle, "name", "other-bicycle")  # looks like a new platform without rotations
+    r = plan_hybrid_astar(scene)
+    assert r.status == "unsupported_vehicle" and not r.success and "turn in place" in r.message
+
+
+def test_the_car_search_is_unchanged_by_the_robot_primitives():
+    """Numbers from the code before in-place rotations existed (commit d610672, same options)."""
+    r = plan_hybrid_astar(builtin_scene("angled-01"), HybridAStarOptions(time_budget=1e9, max_expansions=20000))
+    assert r.status == "found" and r.expansions == 10 and len(r.trajectory) == 165
+    assert r.path_length == pytest.approx(15.831853725600213, abs=1e-9)
+    assert r.in_place_rotation == 0.0 and r.trajectory.kinematics == "bicycle"
 
 
 @pytest.mark.parametrize("transition", ["rolling", "stop"])

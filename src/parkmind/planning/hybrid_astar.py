@@ -3,7 +3,7 @@
 Wraps :func:`parkmind.search.plan_hybrid_astar`; the planner budget replaces
 ``HybridAStarOptions.time_budget``. The trajectory is validated by the common validator against
 one grounded segment per gear (:func:`parkmind.search.gear_grounded_segments`). HA* ends exactly
-at the goal by construction (analytic Reeds–Shepp expansion), so it has no comparable continuous
+at the goal by construction (analytic Reeds–Shepp expansion; rotate–straight–rotate for the robot), so it has no comparable continuous
 terminal error: the metrics report the terminal errors as not applicable (NaN; ``null`` in JSON),
 as the paper's Table I does ("---").
 """
@@ -41,6 +41,7 @@ class HybridAStarPlanner(Planner):
     :class:`~parkmind.search.HybridAStarOptions`)."""
 
     name = "hybrid-astar"
+    platforms = ("bicycle", "diffdrive")  # diffdrive: in-place rotation primitives (parkmind.search.in_place)
 
     def __init__(self, options: HybridAStarOptions | None = None):
         self.options = options or HybridAStarOptions()

@@ -32,11 +32,12 @@ from parkmind.scene.scene import Scene
 from parkmind.search.assemble import build_result, exact_clearance
 from parkmind.search.collision import SegmentChecker, motions_ok
 from parkmind.search.grid import HolonomicHeuristic, StateGrid
+from parkmind.search.in_place import InPlaceSearch, build_in_place_result
 from parkmind.search.options import HybridAStarOptions, HybridAStarResult
 from parkmind.search.pieces import Piece, advance, compose, make_piece, rs_pieces, sample_pieces
 from parkmind.search.reeds_shepp import OmplReedsShepp, reeds_shepp_paths
 
-SUPPORTED_KINEMATICS = ("bicycle",)  # the motion primitives are bicycle arcs
+SUPPORTED_KINEMATICS = ("bicycle",)  # the motion primitives are bicycle arcs (turns_in_place models: in_place.py)
 CAP_MARGIN = 0.05  # [m] clearance clip above the largest slack the sweep rule can need
 SHOT_STRIDE = 8  # [-] analytic expansions are first screened on every 8th collision sample
 # A collision-free Reeds-Shepp path is an obstacle-avoiding path of the reference point, so its
@@ -225,9 +226,11 @@ def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOpt
     """Plan from ``scene.start`` to ``scene.goal`` with Hybrid A*; never raises on search failure
     (see :class:`HybridAStarResult` for the statuses)."""
     t0 = time.perf_counter()
-    if model_for(scene.vehicle).name not in SUPPORTED_KINEMATICS:
+    model = model_for(scene.vehicle)
+    if model.name not in SUPPORTED_KINEMATICS and not model.turns_in_place:
         return HybridAStarResult(False, "unsupported_vehicle",
-                                 f"Hybrid A* plans for kinematics {', '.join(SUPPORTED_KINEMATICS)}; vehicle "
+                                 f"Hybrid A* plans for kinematics {', '.join(SUPPORTED_KINEMATICS)} and models that "
+                                 f"turn in place; vehicle "
                                  f"{scene.vehicle.name!r} is {scene.vehicle.kinematics!r}", time=time.perf_counter() - t0)
     start_clear, why = exact_clearance(scene, scene.start)
     if start_clear <= 0.0:
@@ -237,6 +240,8 @@ def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOpt
     if goal_clear <= 0.0:
         return HybridAStarResult(False, "goal_in_collision", f"goal pose is not collision-free: {why}",
                                  time=time.perf_counter() - t0)
+    if model.turns_in_place:
+        return _plan_in_place(scene, options, start_clear, goal_clear, t0)
     search = _Search(scene, options, start_clear, goal_clear)
     status, message, pieces, expansions = search.run(t0)
     search_time = time.perf_counter() - t0
@@ -245,3 +250,15 @@ def plan_hybrid_astar(scene: Scene, options: HybridAStarOptions = HybridAStarOpt
                                  search_time=search_time)
     head, tail = pieces
     return build_result(scene, options, search, head, tail, message, expansions, t0, search_time)
+
+
+def _plan_in_place(scene: Scene, options: HybridAStarOptions, start_clear: float, goal_clear: float,
+                   t0: float) -> HybridAStarResult:
+    """The search with in-place rotations (:mod:`parkmind.search.in_place`)."""
+    search = InPlaceSearch(scene, options, start_clear, goal_clear)
+    status, message, motions, expansions = search.run(t0)
+    search_time = time.perf_counter() - t0
+    if motions is None:
+        return HybridAStarResult(False, status, message, expansions=expansions, time=search_time,
+                                 search_time=search_time)
+    return build_in_place_result(scene, options, search, motions, message, expansions, t0, search_time)

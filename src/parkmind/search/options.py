@@ -48,6 +48,7 @@ class HybridAStarOptions:
     transition: Transition = "rolling"  # steering changes inside a gear: blended while rolling, or stop-and-steer
     blend_length: float = 0.5  # [m] longest curvature blend of a rolling transition
     exact_check: bool = True  # final shapely footprint check of every trajectory knot (safety net)
+    rotation_weight: float = 0.5  # [m/rad] cost of rotating in place (platforms that turn in place only)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -65,7 +66,7 @@ class HybridAStarOptions:
                      "time_budget", "knot_spacing", "blend_length"):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"HybridAStarOptions.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("gear_change_penalty", "steer_penalty", "steer_change_penalty", "safety_margin"):
+        for name in ("gear_change_penalty", "steer_penalty", "steer_change_penalty", "safety_margin", "rotation_weight"):
             if getattr(self, name) < 0.0:
                 raise ValueError(f"HybridAStarOptions.{name} must be >= 0, got {getattr(self, name)}")
         if self.reverse_penalty < 1.0:
@@ -110,7 +111,9 @@ class HybridAStarResult:
     dynamically consistent trajectory (its ``segment`` numbers the gears like ``gear_segments``;
     with rolling transitions its poses deviate from ``path`` by millimetres, see
     :mod:`parkmind.search.timing`). ``transition`` tells which transitions it uses: ``'rolling'``,
-    ``'stop'`` or ``'mixed'``. ``time`` [s] is the whole call, ``search_time`` [s] the search.
+    ``'stop'`` or ``'mixed'``. For a platform that turns in place (:mod:`parkmind.search.in_place`)
+    ``steering`` is zero, ``pieces`` are the translations (curvature set, steer 0) and
+    ``in_place_rotation`` [rad] sums the rotations in place. ``time`` [s] is the whole call, ``search_time`` [s] the search.
     """
 
     success: bool
@@ -126,6 +129,7 @@ class HybridAStarResult:
     time: float = 0.0  # [s]
     search_time: float = 0.0  # [s]
     transition: str = ""
+    in_place_rotation: float = 0.0  # [rad] total rotation in place (platforms that turn in place)
 
     @property
     def path_length(self) -> float:
