@@ -4,28 +4,16 @@
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 from parkmind.errors import ConfigError
 from parkmind.evolve.revisers.base import KnowledgeReviser, Revision, RevisionRequest
+from parkmind.plugins import load_object
 
 REVISERS = {
     "geometric": "parkmind.evolve.revisers.geometric:GeometricReviser",
     "openai": "parkmind.evolve.revisers.openai:OpenAIReviser",
 }
-
-
-def _load(spec: str):
-    module_name, _, attr = spec.partition(":")
-    try:
-        obj = importlib.import_module(module_name)
-        for part in attr.split("."):
-            obj = getattr(obj, part)
-    except (ImportError, AttributeError) as exc:
-        raise ConfigError(f"reviser {spec!r}: cannot import it ({exc}); give one of {', '.join(REVISERS)} or "
-                          "'module:attribute'") from None
-    return obj
 
 
 def make_reviser(name: str = "geometric", **options: Any) -> KnowledgeReviser:
@@ -34,7 +22,7 @@ def make_reviser(name: str = "geometric", **options: Any) -> KnowledgeReviser:
     spec = REVISERS.get(name, name if ":" in name else None)
     if spec is None:
         raise ConfigError(f"unknown reviser {name!r}; choose one of {', '.join(REVISERS)} or 'module:attribute'")
-    factory = _load(spec)
+    factory = load_object(spec, "reviser")
     try:
         reviser = factory(**{k: v for k, v in options.items() if v is not None})
     except TypeError as exc:
