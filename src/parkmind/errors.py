@@ -78,6 +78,10 @@ class KnowledgeFormatError(SceneFormatError):
 class BudgetExhausted(ParkmindError, TimeoutError):
     """The planning deadline passed inside a layer that cannot return a partial result
     (:mod:`parkmind.deadline`); planners turn it into the status ``budget_exhausted``."""
+class PictureSizeError(ParkmindError, ValueError):
+    """A picture (size, pixel count, frame count) is beyond the limits of :mod:`parkmind.viz.limits`."""
+
+
 class UnsupportedPlatformError(ParkmindError, ValueError):
     """A planner, controller or OCP does not support the vehicle's kinematic model (or the model
     name is unknown): the message names the platform and what is needed instead."""

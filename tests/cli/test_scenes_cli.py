@@ -171,3 +171,11 @@ def test_show_far_scene_prints_world_coordinates(tmp_path):
     for key in ("start", "goal"):  # clearances do not depend on the frame
         assert doc[key]["clearance_m"] == pytest.approx(ref[key]["clearance_m"], abs=1e-6)
         assert doc[key]["rho_m"] == pytest.approx(ref[key]["rho_m"], abs=1e-6)
+
+
+@pytest.mark.parametrize("size", ["100000000", "8193", "127"])
+def test_show_size_beyond_the_picture_limits_exits_2(tmp_path, size):
+    out = tmp_path / "s.png"
+    result = run("scenes", "show", "bay-reverse-01", "--png", str(out), "--size", size)
+    assert result.exit_code == 2 and "--size" in result.output and "Traceback" not in result.output
+    assert not out.exists()

@@ -4,6 +4,7 @@ with the CLI's message, never a 500; results are the CLI's result JSON."""
 from __future__ import annotations
 
 import copy
+import io
 import json
 
 import pytest
@@ -253,6 +254,22 @@ def test_render_png_and_gif(web, bay, fast_result):
     gif = web.post("/api/render/gif", {"scene": bay, "result": fast_result})
     assert gif.status == 200 and gif.headers["content-type"] == "image/gif" and gif.body[:6] == b"GIF89a"
     assert 'filename="bay-reverse-01.gif"' in gif.headers["content-disposition"]
+
+
+def test_render_sizes_are_fixed_and_within_the_limits(web, bay, fast_result):
+    from PIL import Image
+
+    from parkmind.viz.limits import MAX_FIGURE_PIXELS, MAX_SIZE_PX
+    from parkmind.web.render import GIF_MAX_FRAMES
+
+    png = Image.open(io.BytesIO(web.post("/api/render/png", {"scene": bay, "result": fast_result}).body))
+    assert max(png.size) <= MAX_SIZE_PX and png.size[0] * png.size[1] <= MAX_FIGURE_PIXELS
+    gif = Image.open(io.BytesIO(web.post("/api/render/gif", {"scene": bay, "result": fast_result}).body))
+    assert 2 <= gif.n_frames <= GIF_MAX_FRAMES and max(gif.size) <= MAX_SIZE_PX
+    for extra in ({"size": 10**8}, {"dpi": 10**4}, {"frames": 10**6}):  # no size knobs: a request cannot ask for more
+        body = {"scene": bay, "result": fast_result, **extra}
+        assert "unknown request field" in _error(web.post("/api/render/png", body), 422)
+        assert "unknown request field" in _error(web.post("/api/render/gif", body), 422)
 
 
 def test_render_bad_input(web, bay, fast_result):

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Optional
 
 import typer
 
+from parkmind.viz.limits import MAX_SIZE_PX, MIN_SIZE_PX  # numbers only (no matplotlib)
+
 if TYPE_CHECKING:  # the library is imported inside the commands: `parkmind --help` stays fast
     from parkmind.scene.scene import Scene
 
@@ -145,7 +147,8 @@ def show_scene(
     json_out: Optional[Path] = typer.Option(
         None, "--json", help="Write the summary plus the scene (world frame) as JSON here."
     ),
-    size: int = typer.Option(768, "--size", min=128, max=8192, help="Picture size: longer side in pixels (128..8192)."),
+    size: int = typer.Option(768, "--size", min=MIN_SIZE_PX, max=MAX_SIZE_PX,
+                             help=f"Picture size: longer side in pixels ({MIN_SIZE_PX}..{MAX_SIZE_PX})."),
     rho_cap: Optional[float] = typer.Option(
         None, "--rho-cap", min=0.0, help="Cap of the clearance radius rho [m] (default: RHO_CAP of geometry.summary, 1 m)."
     ),

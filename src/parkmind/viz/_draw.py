@@ -27,6 +27,7 @@ from shapely.plotting import patch_from_polygon
 from parkmind.geometry.footprint import footprint_corners
 from parkmind.scene.pose import Pose
 from parkmind.scene.scene import Scene
+from parkmind.viz.limits import check_figure_px, check_size_px
 
 DPI = 100  # [px/inch]
 FONT_PT = 11.0  # [pt] base font size; 15 px at DPI = 100
@@ -65,8 +66,7 @@ def view_box(scene: Scene) -> tuple[float, float, float, float]:
 def figure_size_px(scene: Scene, size_px: int) -> tuple[int, int]:
     """Figure ``(width, height)`` in pixels: the longer side is ``size_px``, the shorter one
     follows the workspace aspect ratio (plus room for labels), at least ``0.45 * size_px``."""
-    if size_px < 128:
-        raise ValueError(f"size_px must be >= 128 to stay legible, got {size_px}")
+    check_size_px(size_px)
     x0, y0, x1, y1 = view_box(scene)
     aspect = (y1 - y0) / (x1 - x0)
     w, h = size_px, (size_px - _DECOR_W) * aspect + _DECOR_H
@@ -78,6 +78,7 @@ def figure_size_px(scene: Scene, size_px: int) -> tuple[int, int]:
 
 
 def new_figure(width_px: int, height_px: int) -> Figure:
+    check_figure_px(width_px, height_px)  # every figure of parkmind.viz starts here
     fig = Figure(figsize=(width_px / DPI, height_px / DPI), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)  # explicit Agg canvas: no display, no pyplot state
     fig.get_layout_engine().set(w_pad=4 / DPI, h_pad=4 / DPI)

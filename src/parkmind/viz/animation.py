@@ -32,6 +32,7 @@ from parkmind.geometry.footprint import footprint_corners
 from parkmind.scene.scene import Scene
 from parkmind.trajectory import Trajectory
 from parkmind.viz import _draw
+from parkmind.viz.limits import check_frames
 from parkmind.viz.scene_plot import draw_scene
 from parkmind.viz.simulation_plot import (
     COLLISION_COLOR,
@@ -97,7 +98,9 @@ def animate_simulation(
     width, height = _draw.figure_size_px(scene, size_px)
     n_legend = len(simulation_legend(sim, obstacles=False))
     legend_rows = -(-n_legend // legend_columns(width, n_legend))
-    fig = _draw.new_figure(width, height + TITLE_LINE_PX + (legend_rows - 1) * LEGEND_ROW_PX)
+    full_height = height + TITLE_LINE_PX + (legend_rows - 1) * LEGEND_ROW_PX
+    check_frames(min(max_frames, len(idx)), width, full_height)  # the frames are held in memory until written
+    fig = _draw.new_figure(width, full_height)
     ax = fig.add_subplot()
     # The static title gets a blank last line; the clock is drawn there, alone, every frame.
     draw_scene(ax, scene, title=simulation_title(scene, sim, title) + "\n ")

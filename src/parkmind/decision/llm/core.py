@@ -45,6 +45,7 @@ from parkmind.errors import ConfigError
 from parkmind.ocp.grounding import GroundingParams
 from parkmind.plan.schema import plan_json_schema
 from parkmind.scene.scene import Scene
+from parkmind.viz.limits import MAX_SIZE_PX, MIN_SIZE_PX
 
 ResponseFormat = Literal["auto", "json_schema", "none"]
 RESPONSE_FORMATS = ("auto", "json_schema", "none")
@@ -80,10 +81,13 @@ class LLMSettings:
             raise ConfigError(f"temperature must be None or a finite number >= 0, got {t!r}")
         if self.response_format not in RESPONSE_FORMATS:
             raise ConfigError(f"response_format must be one of {', '.join(RESPONSE_FORMATS)}, got {self.response_format!r}")
-        for name in ("image_size_px", "feedback_max_words"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 16:
-                raise ConfigError(f"{name} must be an integer >= 16, got {v!r}")
+        v = self.image_size_px
+        if isinstance(v, bool) or not isinstance(v, int) or not MIN_SIZE_PX <= v <= MAX_SIZE_PX:
+            raise ConfigError(f"image_size_px must be an integer from {MIN_SIZE_PX} to {MAX_SIZE_PX} px "
+                              f"(parkmind.viz.limits), got {v!r}")
+        v = self.feedback_max_words
+        if isinstance(v, bool) or not isinstance(v, int) or v < 16:
+            raise ConfigError(f"feedback_max_words must be an integer >= 16, got {v!r}")
         for name in ("rho_cap", "max_anchor_penetration"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
