@@ -89,3 +89,54 @@ def test_split_at_stops_cuts_a_gear_segment_where_the_reference_stops(make_refer
     # the first knot (v = 0) and the final stop are not interior stops
     plain = make_reference([(0.3, 0.0, 5.0)], dt=0.1)
     assert gear_segments(plain, split_at_stops=True) == gear_segments(plain)
+
+
+# -- merging of short gear runs: the linked-list merge equals the plain re-scan it replaced ---------------
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from parkmind.control.reference import _runs, interval_directions  # noqa: E402
+
+
+def rescan_gear_segments(ref, min_length=1e-3, *, split_at_stops=False):
+    """The former quadratic algorithm: re-scan all runs after each merge (the reference)."""
+    d = interval_directions(ref)
+    stop = (np.abs(ref.v[:-1]) <= 0.01) if split_at_stops else None
+    chord = np.hypot(np.diff(ref.x), np.diff(ref.y))
+    while True:
+        runs = _runs(d, stop)
+        short = [r for r in runs if chord[r[0] : r[1] + 1].sum() < min_length]
+        if not short or len(runs) == 1:
+            break
+        a, b, _ = min(short, key=lambda r: chord[r[0] : r[1] + 1].sum())
+        d[a : b + 1] = 0
+    return [(a, b + 1, direction) for a, b, direction in runs]
+
+
+Q = 2.0**-12  # [m] about 0.24 mm, exactly representable
+
+
+def wiggle(steps, speeds) -> Trajectory:
+    n = len(steps) + 1
+    x = np.concatenate([[0.0], np.cumsum(steps)])
+    z = np.zeros(n)
+    v = np.resize(np.asarray(speeds, dtype=float), n)
+    return Trajectory(np.arange(n, dtype=float), x, z, z, v, z, z, z)
+
+
+@settings(max_examples=300, deadline=None)
+@given(steps=st.lists(st.sampled_from([0.0, 5 * Q, -3 * Q, 2 * Q, -Q, Q, 9 * Q, -9 * Q]), min_size=1, max_size=40),
+       speeds=st.lists(st.sampled_from([0.0, 0.5, -0.5]), min_size=1, max_size=5), split=st.booleans())
+def test_merge_equals_the_rescan(steps, speeds, split):
+    """Dyadic steps: run lengths are exact sums, so ties between equal runs break the same way
+    (the merge computes lengths from a cumulative sum, the re-scan with np.sum)."""
+    ref = wiggle(steps, speeds)
+    assert gear_segments(ref, split_at_stops=split) == rescan_gear_segments(ref, split_at_stops=split)
+
+
+def test_many_sub_millimetre_runs_merge_in_near_linear_time():
+    """2e5 knots that wiggle by sub-millimetre steps (the re-scan took quadratic time: minutes)."""
+    n = 200_000
+    steps = np.where(np.arange(n - 1) % 3 == 2, -4e-4, 6e-4)
+    segs = gear_segments(wiggle(steps, [0.5]))
+    assert len(segs) == 1 and segs[0][0] == 0 and segs[0][1] == n - 1

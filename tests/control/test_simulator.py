@@ -239,3 +239,26 @@ def test_a_reference_that_never_moves_is_judged_where_it_stands(make_scene):
     ref = Trajectory(np.arange(3.0), z, z, z, z, z, z, z)
     r = simulate(make_scene(ref), ref)
     assert r.status == "reached" and r.duration == 0.0 and r.segments_total == 0 and len(r.t) == 1
+
+
+def test_time_limit_is_capped_so_the_work_is_bounded(make_reference, make_scene):
+    from parkmind.control.result import MAX_SIMULATED_TIME
+
+    ref = make_reference([(0.3, 0.0, 10.0)])
+    r = simulate(make_scene(ref), ref, time_limit=1e9)  # a limit that would allow 2e10 steps
+    assert r.status == "reached" and r.time_limit == MAX_SIMULATED_TIME
+
+
+def test_a_huge_wiggling_reference_ends_as_a_timeout_at_the_cap(make_scene, monkeypatch):
+    """2e4 knots of sub-millimetre gear changes (each a stop and start): the run stops at the
+    simulated-time cap with status timeout, its knots bounded by the cap (not by the reference)."""
+    import parkmind.control.simulator as simulator
+
+    monkeypatch.setattr(simulator, "MAX_SIMULATED_TIME", 20.0)
+    n = 20_000
+    x = np.concatenate([[0.0], np.cumsum(np.where(np.arange(n - 1) % 3 == 2, -4e-4, 6e-4))])
+    z = np.zeros(n)
+    ref = Trajectory(t=0.01 * np.arange(n), x=x, y=z, theta=z, v=z, delta=z, a=z, steer_rate=z)
+    r = simulate(make_scene(ref), ref)
+    assert r.status == "timeout" and not r.success and r.time_limit == 20.0
+    assert len(r.t) == round(20.0 / P.dt) + 1 and r.segments_completed < r.segments_total

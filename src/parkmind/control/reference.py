@@ -25,6 +25,7 @@ Cross-track error ``e`` is positive when the point lies to the LEFT of the direc
 
 from __future__ import annotations
 
+import heapq
 import math
 from dataclasses import dataclass
 
@@ -88,14 +89,66 @@ def gear_segments(
     d = interval_directions(ref)
     stop = (np.abs(ref.v[:-1]) <= V_MOVING) if split_at_stops else None
     chord = np.hypot(np.diff(ref.x), np.diff(ref.y))
-    while True:
-        runs = _runs(d, stop)
-        short = [r for r in runs if chord[r[0] : r[1] + 1].sum() < min_length]
-        if not short or len(runs) == 1:
-            break
-        a, b, _ = min(short, key=lambda r: chord[r[0] : r[1] + 1].sum())
-        d[a : b + 1] = 0  # absorbed by the preceding (or, leading, the following) run
+    runs = _merge_short_runs(_runs(d, stop), chord, stop, min_length)
     return [(a, b + 1, direction) for a, b, direction in runs]
+
+
+def _merge_short_runs(runs: list[tuple[int, int, int]], chord: np.ndarray, stop: np.ndarray | None,
+                      min_length: float) -> list[tuple[int, int, int]]:
+    """Merge the shortest run below ``min_length`` into its neighbours until none is left (or one
+    run): a run is absorbed by the preceding run (a leading one by the following run), and the
+    preceding and following runs join when they have the same direction and no reference stop
+    separates them. A linked list of runs with a heap of the short ones: O(K log K) for K
+    intervals (a reference of 2e5 knots that wiggles by sub-millimetre steps used to take
+    quadratic time re-scanning all runs per merge)."""
+    cum = np.concatenate([[0.0], np.cumsum(chord)])
+    first = [r[0] for r in runs]
+    last = [r[1] for r in runs]
+    direction = [r[2] for r in runs]
+    n = len(runs)
+    prev, nxt = list(range(-1, n - 1)), [*range(1, n), -1]
+    alive = [True] * n
+
+    def length(i: int) -> float:
+        return float(cum[last[i] + 1] - cum[first[i]])
+
+    def remove(i: int) -> None:
+        alive[i] = False
+        if prev[i] >= 0:
+            nxt[prev[i]] = nxt[i]
+        if nxt[i] >= 0:
+            prev[nxt[i]] = prev[i]
+
+    heap = [(length(i), first[i], i) for i in range(n) if length(i) < min_length]
+    heapq.heapify(heap)
+    count = n
+    while heap and count > 1:
+        size, start, i = heapq.heappop(heap)
+        if not alive[i] or start != first[i] or size != length(i):
+            continue  # stale entry: the run grew or was absorbed
+        before, after = prev[i], nxt[i]
+        if before >= 0:  # absorbed by the preceding run, which may join the following one
+            last[before] = last[i]
+            remove(i)
+            count -= 1
+            grown = before
+            if after >= 0 and direction[after] == direction[before] and not (stop is not None and stop[first[after]]):
+                last[before] = last[after]
+                remove(after)
+                count -= 1
+        else:  # a leading run is absorbed by the following one
+            first[after] = first[i]
+            remove(i)
+            count -= 1
+            grown = after
+        if length(grown) < min_length:
+            heapq.heappush(heap, (length(grown), first[grown], grown))
+    head = next(i for i in range(n) if alive[i]) if n else -1
+    merged = []
+    while head >= 0:
+        merged.append((first[head], last[head], direction[head]))
+        head = nxt[head]
+    return merged
 
 
 @dataclass(frozen=True, eq=False)

@@ -16,6 +16,7 @@ STATUSES: tuple[str, ...] = ("reached", "collision", "boundary", "timeout", "goa
 
 GOAL_POSITION_TOL = 0.50  # [m] paper §IV: closed-loop success within 0.50 m of the goal position
 GOAL_HEADING_TOL_DEG = 10.0  # [deg] and 10 degrees of the goal heading
+MAX_SIMULATED_TIME = 1800.0  # [s] simulated time of one closed-loop run at most (bounds simulate's work: 36 000 steps at dt = 0.05 s)
 
 
 def _num(value: float) -> float | None:

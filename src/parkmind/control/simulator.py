@@ -23,6 +23,8 @@ end is at most ``stop_distance``, or negative after an overshoot), ``stop`` (ful
 ``v = 0``). Then the next segment starts; after the last one the run is finished and judged
 against the scene goal with the paper's tolerances (0.50 m, 10 deg). A run that has not finished
 by the time limit ``TIME_LIMIT_FACTOR * (profile duration) + TIME_LIMIT_MARGIN`` is a timeout.
+The time limit (also a given one) is at most ``MAX_SIMULATED_TIME`` (1800 s): the work of one run
+is bounded whatever the reference (a reference of 2e5 knots over kilometres ends as a timeout).
 """
 
 from __future__ import annotations
@@ -36,7 +38,13 @@ from parkmind.control.params import ControllerParams
 from parkmind.control.pid import PID
 from parkmind.control.plant import saturate, step
 from parkmind.control.reference import SegmentPath, gear_segments
-from parkmind.control.result import GOAL_HEADING_TOL_DEG, GOAL_POSITION_TOL, Collision, SimulationResult
+from parkmind.control.result import (
+    GOAL_HEADING_TOL_DEG,
+    GOAL_POSITION_TOL,
+    MAX_SIMULATED_TIME,
+    Collision,
+    SimulationResult,
+)
 from parkmind.control.speed_profile import speed_profile
 from parkmind.control.stanley import stanley_steering
 from parkmind.errors import ParkmindError
@@ -103,7 +111,7 @@ def simulate(
     ``plan_validated`` is whether the reference passed the trajectory validator (closed-loop
     success requires it; the run is simulated either way). ``stop_on_collision=False`` keeps
     driving after the first violation (still counted once, status unchanged). ``time_limit`` [s]
-    overrides the default limit.
+    overrides the default limit; either is capped at ``MAX_SIMULATED_TIME``.
     """
     vehicle = scene.vehicle
     if model_for(vehicle).tracking == "unicycle":  # the robot: rotate in place, then track (control.unicycle)
@@ -124,6 +132,7 @@ def simulate(
     profiles = [speed_profile(p, params, vehicle) for p in paths]
     if time_limit is None:
         time_limit = TIME_LIMIT_FACTOR * sum(p.duration() for p in profiles) + TIME_LIMIT_MARGIN
+    time_limit = min(float(time_limit), MAX_SIMULATED_TIME)
     n_max = int(math.ceil(time_limit / dt - 1e-9))
     plant_kw = dict(substeps=params.substeps, wheelbase=L, max_steer=max_steer, bias=dist.steering_bias)
 

@@ -31,7 +31,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from parkmind.control.disturbances import Disturbances
-from parkmind.control.result import GOAL_HEADING_TOL_DEG, GOAL_POSITION_TOL, Collision, SimulationResult
+from parkmind.control.result import (
+    GOAL_HEADING_TOL_DEG,
+    GOAL_POSITION_TOL,
+    MAX_SIMULATED_TIME,
+    Collision,
+    SimulationResult,
+)
 from parkmind.errors import ParkmindError
 from parkmind.geometry import clearance_matrix, in_cfree
 from parkmind.kinematics import require
@@ -102,6 +108,7 @@ def simulate_unicycle(
     t0, t_end = float(reference.t[0]), float(reference.t[-1])
     if time_limit is None:
         time_limit = TIME_LIMIT_FACTOR * (t_end - t0) + TIME_LIMIT_MARGIN
+    time_limit = min(float(time_limit), MAX_SIMULATED_TIME)  # bounded work whatever the reference
     n_max = int(math.ceil(time_limit / dt - 1e-9))
     a_max, alpha_max = params.accel_share * veh.max_accel, params.accel_share * veh.max_yaw_accel
     v_cap = veh.max_speed if params.cruise_speed is None else min(params.cruise_speed, veh.max_speed)
