@@ -120,9 +120,12 @@ def main() -> None:
             if crashed:
                 crashes.append((cmd, code, repr(res.exception)))
             if kind == 0 and out.exists():
-                total = json.loads(out.read_text()).get("timing", {}).get("total", 0.0)
-                if total > args.budget + 1.0:
-                    overruns.append((cmd, total))
+                result = json.loads(out.read_text())
+                timing = result.get("timing", {})
+                if timing.get("total", 0.0) > args.budget + 1.0:  # where the time went: decide / solve / feedback
+                    attempts = [(a.get("status"), a.get("timing"), (a.get("proposal_error") or a.get("error") or "")[:80])
+                                for a in result.get("attempts", [])]
+                    overruns.append((cmd[1], result.get("status"), timing, attempts))
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
     print(f"cases {args.cases} (plan {len(range(0, args.cases, 3))}, budget {args.budget} s), exit codes {codes}")
     print(f"crashes {len(crashes)}, budget overruns > 1 s {len(overruns)}, wall {wall:.0f} s, CPU {cpu:.0f} s")
