@@ -34,13 +34,12 @@ import math
 import numpy as np
 
 from parkmind.control.disturbances import Disturbances
+from parkmind.control.outcome import final_outcome, violation
 from parkmind.control.params import ControllerParams
 from parkmind.control.pid import PID
 from parkmind.control.plant import saturate, step
 from parkmind.control.reference import SegmentPath, gear_segments
 from parkmind.control.result import (
-    GOAL_HEADING_TOL_DEG,
-    GOAL_POSITION_TOL,
     MAX_SIMULATED_TIME,
     Collision,
     SimulationResult,
@@ -48,7 +47,7 @@ from parkmind.control.result import (
 from parkmind.control.speed_profile import speed_profile
 from parkmind.control.stanley import stanley_steering
 from parkmind.errors import ParkmindError
-from parkmind.geometry import clearance_matrix, in_cfree
+from parkmind.geometry import in_cfree
 from parkmind.kinematics import model_for, require
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
@@ -59,20 +58,6 @@ TIME_LIMIT_MARGIN = 10.0  # [s] plus this (alignment at standstill, start-up, st
 CONTACT_TIME_TOL = 1e-4  # [s] bisection tolerance of Collision.contact_time
 
 ALIGN, TRACK, STOP, DONE = "align", "track", "stop", "done"
-
-
-def _violation(scene: Scene, pose) -> tuple[str, int | None, float]:
-    """Deepest violation of a pose known not to be in C_free: ``(kind, obstacle, depth)``."""
-    row = clearance_matrix(scene, np.asarray(pose, dtype=float)[None, :])[0]
-    m = len(scene.obstacles)
-    candidates = [(row[j], "obstacle", j) for j in range(m) if row[j] <= 0.0]
-    if row[m] < 0.0:
-        candidates.append((row[m], "boundary", None))
-    if not candidates:  # in_cfree and the clearances disagree only at exact touching
-        j = int(np.argmin(row))
-        return ("boundary", None, 0.0) if j == m else ("obstacle", j, 0.0)
-    value, kind, j = min(candidates, key=lambda c: c[0])
-    return kind, j, float(-value)
 
 
 def _contact_time(scene: Scene, t0: float, state0, a: float, w: float, dt: float, plant_kw: dict) -> float:
@@ -142,7 +127,7 @@ def simulate(
     rear_idx = ctrl_idx = 0
     collision: Collision | None = None
     if not in_cfree(scene, state[:3]):
-        kind, j, depth = _violation(scene, state[:3])
+        kind, j, depth = violation(scene, state[:3])
         collision = Collision(0.0, kind, j, tuple(state[:3]), depth, 0.0)  # type: ignore[arg-type]
 
     rec_state, rec_ctrl, rec_seg, rec_err = [], [], [], []
@@ -214,7 +199,7 @@ def simulate(
         new_state = (nx, ny, nth, min(max(nv, lo), hi), min(max(nd, -max_steer), max_steer))
         k += 1
         if collision is None and not in_cfree(scene, new_state[:3]):
-            kind, j, depth = _violation(scene, new_state[:3])
+            kind, j, depth = violation(scene, new_state[:3])
             t_contact = _contact_time(scene, (k - 1) * dt, state, a, w, dt, plant_kw)
             collision = Collision(k * dt, kind, j, tuple(new_state[:3]), depth, t_contact)  # type: ignore[arg-type]
         state = new_state
@@ -232,20 +217,7 @@ def _result(scene, records, collision, phase, plan_validated, dt, time_limit, n_
         pad = ctrl[-1:] if len(ctrl) else np.zeros((1, 2))
         ctrl = np.vstack([ctrl, np.repeat(pad, n - len(ctrl), axis=0)])
     err = np.asarray(rec_err, dtype=float).reshape(-1, 2)
-    goal = scene.goal
-    pos_err = float(math.hypot(st[-1, 0] - goal.x, st[-1, 1] - goal.y))
-    head_err = float(math.degrees(abs(wrap_angle(st[-1, 2] - goal.theta))))
-    if collision is not None:
-        status = "collision" if collision.kind == "obstacle" else "boundary"
-        what = f"collision with obstacle {collision.obstacle}" if collision.kind == "obstacle" else "boundary violation"
-        message = f"first {what} at t = {collision.time:.2f} s (depth {collision.depth:.3f} m)"
-    elif phase == DONE:
-        ok = pos_err <= GOAL_POSITION_TOL and head_err <= GOAL_HEADING_TOL_DEG
-        status = "reached" if ok else "goal_missed"
-        message = f"stopped {pos_err:.3f} m / {head_err:.2f} deg from the goal"
-    else:
-        status = "timeout"
-        message = f"not finished within the time limit {time_limit:.1f} s"
+    status, message, pos_err, head_err = final_outcome(scene, st[-1, :3], collision, phase == DONE, time_limit)
     seg = np.asarray(rec_seg, dtype=int)
     completed = n_seg if phase == DONE else int(seg[-1]) if n_seg else 0
     lat, head = err[:, 0], err[:, 1]

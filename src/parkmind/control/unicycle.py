@@ -31,15 +31,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from parkmind.control.disturbances import Disturbances
+from parkmind.control.outcome import final_outcome, violation
 from parkmind.control.result import (
-    GOAL_HEADING_TOL_DEG,
-    GOAL_POSITION_TOL,
     MAX_SIMULATED_TIME,
     Collision,
     SimulationResult,
 )
 from parkmind.errors import ParkmindError
-from parkmind.geometry import clearance_matrix, in_cfree
+from parkmind.geometry import in_cfree
 from parkmind.kinematics import require
 from parkmind.scene.pose import wrap_angle
 from parkmind.scene.scene import Scene
@@ -68,15 +67,6 @@ class UnicycleParams:
     finish_position: float = 0.02  # [m]
     finish_heading: float = math.radians(1.0)  # [rad]
     substeps: int = 4  # RK4 steps per control period
-
-
-def _violation(scene: Scene, pose) -> tuple[str, int | None, float]:
-    row = clearance_matrix(scene, np.asarray(pose, dtype=float)[None, :])[0]
-    m = len(scene.obstacles)
-    j = int(np.argmin(row))
-    if j == m:
-        return "boundary", None, float(max(-row[m], 0.0))
-    return "obstacle", j, float(max(-row[j], 0.0))
 
 
 def _reference_at(ref: Trajectory, tau: float) -> np.ndarray:
@@ -121,7 +111,7 @@ def simulate_unicycle(
     state = np.array([x0 + c * lon - s * lat, y0 + s * lon + c * lat, th0 + dth, 0.0, 0.0])
     collision: Collision | None = None
     if not in_cfree(scene, state[:3]):
-        kind, j, depth = _violation(scene, state[:3])
+        kind, j, depth = violation(scene, state[:3])
         collision = Collision(0.0, kind, j, tuple(state[:3]), depth, 0.0)  # type: ignore[arg-type]
     change = np.flatnonzero(np.diff(reference.segment) != 0) + 1
     holds = [float(reference.t[i]) for i in change] + [t_end]  # the clock waits at every segment end
@@ -169,7 +159,7 @@ def simulate_unicycle(
         new[4] = min(max(new[4], -w_cap), w_cap)
         k += 1
         if collision is None and not in_cfree(scene, new[:3]):
-            kind, j, depth = _violation(scene, new[:3])
+            kind, j, depth = violation(scene, new[:3])
             collision = Collision(k * dt, kind, j, tuple(new[:3]), depth, k * dt)  # type: ignore[arg-type]
         state = new
     return _result(scene, rec_state, rec_ctrl, rec_seg, rec_err, collision, done, plan_validated, dt, time_limit,
@@ -184,20 +174,7 @@ def _result(scene, rec_state, rec_ctrl, rec_seg, rec_err, collision, done, plan_
         pad = ctrl[-1:] if len(ctrl) else np.zeros((1, 2))
         ctrl = np.vstack([ctrl, np.repeat(pad, n - len(ctrl), axis=0)])
     err = np.asarray(rec_err, dtype=float).reshape(-1, 2)
-    goal = scene.goal
-    pos_err = float(math.hypot(st[-1, 0] - goal.x, st[-1, 1] - goal.y))
-    head_err = float(math.degrees(abs(wrap_angle(st[-1, 2] - goal.theta))))
-    if collision is not None:
-        status = "collision" if collision.kind == "obstacle" else "boundary"
-        what = f"collision with obstacle {collision.obstacle}" if collision.kind == "obstacle" else "boundary violation"
-        message = f"first {what} at t = {collision.time:.2f} s (depth {collision.depth:.3f} m)"
-    elif done:
-        ok = pos_err <= GOAL_POSITION_TOL and head_err <= GOAL_HEADING_TOL_DEG
-        status = "reached" if ok else "goal_missed"
-        message = f"stopped {pos_err:.3f} m / {head_err:.2f} deg from the goal"
-    else:
-        status = "timeout"
-        message = f"not finished within the time limit {time_limit:.1f} s"
+    status, message, pos_err, head_err = final_outcome(scene, st[-1, :3], collision, done, time_limit)
     seg = np.asarray(rec_seg, dtype=int)
     lat, head = err[:, 0], err[:, 1]
     return SimulationResult(
